@@ -1,0 +1,76 @@
+"""Gait metrics of a recorded run: distance, fall, speed, strides, cadence, stance fraction.
+
+A stride is the interval between two successive right heel strikes (right foot contact onset,
+from the global states of eq. 3); step frequency (cadence) counts both feet.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .body import absolute_angles
+
+RIGHT_ON_STATES = (0, 1, 2, 3)  # g1..g4 have s_ron = 1
+LEFT_ON_STATES = (0, 3, 4, 5)  # g1, g4, g5, g6 have s_lon = 1
+
+
+def contacts(global_state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Right and left foot contact (bool arrays) from the recorded global state."""
+    return np.isin(global_state, RIGHT_ON_STATES), np.isin(global_state, LEFT_ON_STATES)
+
+
+def strikes(on: np.ndarray) -> np.ndarray:
+    """Sample indices where a foot contact begins (off -> on)."""
+    return np.flatnonzero(on[1:] & ~on[:-1]) + 1
+
+
+def paper_angles(qpos: np.ndarray, qvel: np.ndarray, joint_qpos, joint_dof, alpha0: float):
+    """th1..th8 and their rates (T, 8) of a recorded trajectory (cpg_mujoco.body conventions)."""
+    th = np.empty((len(qpos), 8))
+    dth = np.empty((len(qpos), 8))
+    jq, jd = np.asarray(joint_qpos, np.int64), np.asarray(joint_dof, np.int64)
+    for k in range(len(qpos)):
+        absolute_angles(qpos[k], qvel[k], jq, jd, alpha0, th[k], dth[k])
+    return th, dth
+
+
+def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
+    """Summary numbers of one run. Stride statistics use strikes after `skip` seconds."""
+    t = traj["time"]
+    x = traj["cog"][:, 0]
+    duration = float(t[-1]) if len(t) else 0.0
+    distance = float(x[-1] - x[0]) if len(t) else 0.0
+    right, left = contacts(traj["global_state"])
+    rs = strikes(right)
+    rs = rs[t[rs] >= skip]
+    out = {
+        "duration": duration,
+        "distance": distance,
+        "fell": bool(outcome.fell),
+        "diverged": outcome.cause == "diverged",
+        "fall_time": outcome.time,
+        "fall_distance": distance if outcome.cause else None,
+        "fall_cause": outcome.cause,
+        "fall_detail": outcome.detail,
+        "mean_speed": distance / duration if duration > 0 else None,
+        "strides": int(max(len(rs) - 1, 0)),
+        "stride_period": None,
+        "stride_period_cv": None,
+        "stride_length": None,
+        "cadence": None,
+        "stance_fraction": None,
+        "double_support_fraction": None,
+    }
+    if len(rs) >= 2:
+        periods = np.diff(t[rs])
+        lengths = np.diff(x[rs])  # COG advance per stride
+        sl = slice(rs[0], rs[-1])
+        out.update(
+            stride_period=float(periods.mean()),
+            stride_period_cv=float(periods.std() / periods.mean()),
+            stride_length=float(lengths.mean()),
+            cadence=float(120.0 / periods.mean()),  # steps per minute
+            stance_fraction=float(right[sl].mean()),
+            double_support_fraction=float((right[sl] & left[sl]).mean()),
+        )
+    return out

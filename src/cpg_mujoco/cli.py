@@ -1,0 +1,63 @@
+"""Command line: `cpg-walk run SCENARIO --out DIR`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from . import scenario as scenario_mod
+
+
+def _run(args) -> int:
+    from .recorder import BundleExistsError, write_bundle
+    from .simulation import Simulation
+
+    sc = scenario_mod.load(args.scenario)
+    overrides = {}
+    if args.duration is not None:
+        overrides["simulation.duration"] = args.duration
+    if args.seed is not None:
+        overrides["simulation.seed"] = args.seed
+    if overrides:
+        sc = sc.with_overrides(overrides)
+    sim = Simulation(sc)
+    sim.run(progress=not args.quiet)
+    try:
+        m = write_bundle(sim, args.out, overwrite=args.overwrite, figures=not args.no_figures)
+    except BundleExistsError as exc:
+        print(f"cpg-walk: {exc}", file=sys.stderr)
+        return 2
+    if m["diverged"]:
+        print(f"cpg-walk: simulation diverged at t = {m['fall_time']:.4f} s ({m['fall_detail']}); "
+              f"bundle written to {args.out} for inspection", file=sys.stderr)
+        return 3
+    status = (f"fell at {m['fall_time']:.2f} s after {m['distance']:.2f} m: {m['fall_cause']}"
+              + (f" ({m['fall_detail']})" if m["fall_detail"] else "")
+              if m["fell"] else f"walked {m['distance']:.2f} m in {m['duration']:.1f} s")
+    speed = f", mean speed {m['mean_speed']:.2f} m/s" if m["mean_speed"] is not None else ""
+    print(f"{sc['meta.name']}: {status}{speed}; bundle in {args.out}")
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="cpg-walk", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="simulate a scenario and write a result bundle")
+    r.add_argument("scenario", help="scenario TOML file (see scenarios/README.md)")
+    r.add_argument("--out", required=True, help="bundle folder to create")
+    r.add_argument("--duration", type=float, help="override simulation.duration (s)")
+    r.add_argument("--seed", type=int, help="override simulation.seed")
+    r.add_argument("--overwrite", action="store_true", help="replace an existing bundle")
+    r.add_argument("--no-figures", action="store_true", help="skip the PNG panels")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=_run)
+    args = p.parse_args(argv)
+    try:
+        return args.func(args)
+    except scenario_mod.ScenarioError as exc:
+        print(f"cpg-walk: invalid scenario: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

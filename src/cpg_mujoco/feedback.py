@@ -1,0 +1,34 @@
+"""Sensory feedback S1..S14 of appendix 2, with gains q1..q9.
+
+Angles are the paper's absolute segment angles th1..th8 (index 0..7 here: HAT, pelvis, R/L thigh,
+R/L shank, R/L foot; see cpg_mujoco.body.absolute_angles). x_f1, x_f2 are the right and left heel
+x-coordinates, x_f3, x_f4 the right and left toe. Each pair receives +S on its flexor (odd neuron)
+and -S on its extensor, so S_{2k} = -S_{2k-1}.
+"""
+
+from numba import njit
+
+from .gait_state import global_state
+
+
+@njit(cache=True)
+def sensory_input(th, dth, heel_x, toe_x, right_on, left_on, q, trunk_reference, foot_flat, S):
+    """Fill S (14) from the body state; q holds q1..q9 (index 0..8); trunk_reference in rad."""
+    xf1, xf2 = heel_x[0], heel_x[1]
+    xf3, xf4 = toe_x[0], toe_x[1]
+    ron, lon = float(right_on), float(left_on)
+    roff, loff = 1.0 - ron, 1.0 - lon
+    g = global_state(right_on, left_on, 1 if xf1 - xf2 > 0.0 else 0)
+    single = 1.0 if (g == 2 or g == 5) else 0.0  # s_g3 + s_g6: single support, swing foot ahead
+    s1 = -q[0] * (th[0] - trunk_reference) - q[1] * dth[0] + single * q[2] * abs(xf1 - xf2)
+    s3 = q[3] * (xf2 - xf1) + q[4] * (th[2] - 1.5707963267948966) + q[5] * roff * dth[2]
+    s5 = q[3] * (xf1 - xf2) + q[4] * (th[3] - 1.5707963267948966) + q[5] * loff * dth[3]
+    s7 = -q[6] * roff * dth[4]
+    s9 = -q[6] * loff * dth[5]
+    s11 = roff * q[7] * (th[6] - foot_flat) + ron * q[8] * (xf3 - xf2)
+    s13 = loff * q[7] * (th[7] - foot_flat) + lon * q[8] * (xf4 - xf1)
+    k = 0
+    for s in (s1, s3, s5, s7, s9, s11, s13):
+        S[k] = s
+        S[k + 1] = -s
+        k += 2
