@@ -287,6 +287,9 @@ def _read_raw(path: Path, seen: tuple = ()) -> dict:
         raise ScenarioError(f"scenario file not found: {path}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    model = raw.get("body", {}).get("model") if isinstance(raw.get("body"), dict) else None
+    if isinstance(model, str) and not Path(model).is_absolute():
+        raw["body"]["model"] = str((path.parent / model).resolve())  # relative to its own file
     base = raw.pop("base", None)
     if base is None:
         return raw

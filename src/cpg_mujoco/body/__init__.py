@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from .. import environment
-from ..scenario import JOINT_TYPES, JOINTS, Scenario
+from ..scenario import JOINT_TYPES, JOINTS, Scenario, ScenarioError
 
 ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_MODEL = ROOT / "models" / "biped_planar.xml"
@@ -64,7 +64,7 @@ def build_model(scenario: Scenario) -> Body:
     """Compile models/biped_planar.xml with the scenario's physics, ground and terrain applied."""
     path = scenario.resolve(scenario["body.model"])
     if not path.exists():
-        raise FileNotFoundError(f"body.model: {path} does not exist")
+        raise ScenarioError(f"body.model: {path} does not exist")
     spec = mujoco.MjSpec.from_file(str(path))
     sim, ground, passive = scenario["simulation"], scenario["ground"], scenario["passive"]
     spec.option.timestep = sim["timestep"]

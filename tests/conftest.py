@@ -1,0 +1,20 @@
+from pathlib import Path
+
+import pytest
+
+from cpg_mujoco import scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+FLAT = ROOT / "scenarios" / "flat_walk.toml"
+
+
+@pytest.fixture(scope="session")
+def flat():
+    return scenario.load(FLAT)
+
+
+@pytest.fixture(scope="session")
+def body(flat):
+    from cpg_mujoco.body import build_model
+
+    return build_model(flat)

@@ -1,0 +1,42 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from conftest import FLAT
+from cpg_mujoco.recorder import BUNDLE_FILES
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", *args], capture_output=True,
+                          text=True)
+
+
+def test_cli_writes_a_complete_bundle(tmp_path):
+    out = tmp_path / "run"
+    r = _cli("run", str(FLAT), "--out", str(out), "--duration", "0.3", "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir()) == sorted(BUNDLE_FILES)
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("distance", "fell", "fall_time", "fall_distance", "fall_cause", "mean_speed",
+                "stride_length", "cadence", "stride_period", "stance_fraction"):
+        assert key in m
+    tr = np.load(out / "trajectory.npz")
+    for key in ("time", "qpos", "qvel", "u", "v", "y", "global_state", "torque_active",
+                "torque_passive", "torque_stability", "cog", "cog_velocity", "tau_s"):
+        assert key in tr.files
+    assert len(tr["time"]) == len(tr["qpos"]) > 10
+    for png in ("stick.png", "neurons.png", "phase.png", "tau_s.png"):
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # no leftovers beside the bundle
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_cli_refuses_to_overwrite_without_flag(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep").write_text("x")
+    r = _cli("run", str(FLAT), "--out", str(out), "--duration", "0.05", "--quiet", "--no-figures")
+    assert r.returncode == 2 and "--overwrite" in r.stderr
+    assert (out / "keep").exists()
