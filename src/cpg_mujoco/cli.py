@@ -1,4 +1,4 @@
-"""Command line: `cpg-walk run SCENARIO --out DIR`."""
+"""Command line: `cpg-walk run SCENARIO --out DIR`, `cpg-walk identify SEARCH --out DIR`."""
 
 from __future__ import annotations
 
@@ -39,6 +39,28 @@ def _run(args) -> int:
     return 0
 
 
+def _identify(args) -> int:
+    from pathlib import Path
+
+    from .identification import load_search, run_search
+
+    cfg = load_search(args.search)
+    if args.workers is not None:
+        cfg.workers = args.workers
+    if args.engine is not None:
+        cfg.engine = args.engine
+    if args.generations is not None:
+        cfg.generations = args.generations
+    try:
+        summary = run_search(cfg, Path(args.out), resume=args.resume)
+    except (FileExistsError, FileNotFoundError) as exc:
+        print(f"cpg-walk: {exc}", file=sys.stderr)
+        return 2
+    print(f"best objective {summary['score']:.4f} at generation {summary['generation']}; "
+          f"scenario in {Path(args.out) / 'best.toml'}")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="cpg-walk", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -51,6 +73,14 @@ def main(argv=None) -> int:
     r.add_argument("--no-figures", action="store_true", help="skip the PNG panels")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
+    s = sub.add_parser("identify", help="identify parameters by CMA-ES (search file, see searches/)")
+    s.add_argument("search", help="search TOML file")
+    s.add_argument("--out", required=True, help="search folder (checkpoint, history, best.toml)")
+    s.add_argument("--resume", action="store_true", help="continue a killed search in --out")
+    s.add_argument("--workers", type=int, help="override search.workers (0 = all cores)")
+    s.add_argument("--engine", choices=("local", "dask"), help="override search.engine")
+    s.add_argument("--generations", type=int, help="override search.generations")
+    s.set_defaults(func=_identify)
     args = p.parse_args(argv)
     try:
         return args.func(args)

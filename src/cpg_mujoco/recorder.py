@@ -47,6 +47,7 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         versions={"cpg_mujoco": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__},
     )
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    tmp.chmod(0o755)  # mkdtemp makes it private; a bundle is an ordinary folder
     try:
         np.savez_compressed(tmp / "trajectory.npz", **traj,
                             joint_qpos=body.joint_qpos, joint_dof=body.joint_dof,

@@ -1,0 +1,353 @@
+"""Parameter identification by CMA-ES (the `cma` package), as the paper's reference 10 identified
+its parameters with a genetic algorithm: `cpg-walk identify SEARCH.toml --out DIR`.
+
+A search file names a base scenario, the scenario keys to search with their bounds, the objective
+(cpg_mujoco.objective) and the search settings. Keys are dotted scenario keys with optional list
+indices: ``neurons.u0``, ``torques.gain.hip``, ``neurons.weights[2][4]``, ``stability.V[*]`` (all
+entries tied to one value); a table ``{keys = [...], bounds = [lo, hi]}`` ties several keys.
+
+The search works in normalised coordinates (each parameter's bounds mapped to [0, 1], CMA-ES
+bounded to that box), starts from the base scenario's values, and evaluates each generation's
+candidates together: split over local worker processes (default) or over a Dask cluster, each
+chunk one batched Simulation. After each generation it checkpoints (CMA state, global RNG state,
+best so far) atomically; `--resume` continues after a kill and reproduces the uninterrupted run.
+The best candidate is written as a complete scenario file whose meta.source records the search
+file, seed, generation and objective value.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import pickle
+import re
+import time
+import tomllib
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import scenario as scenario_mod
+from .objective import Objective, score, walk_terms
+
+_INDEX = re.compile(r"\[(\*|\d+)\]")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    keys: tuple[str, ...]
+    lo: float
+    hi: float
+
+
+@dataclass
+class SearchConfig:
+    path: Path
+    base: scenario_mod.Scenario
+    parameters: list[Parameter]
+    objective: Objective
+    seed: int
+    generations: int
+    population: int
+    sigma0: float
+    workers: int
+    engine: str
+    dask_address: str
+
+
+SEARCH_KEYS = {"scenario", "seed", "generations", "population", "sigma0", "workers", "engine",
+               "dask_address"}
+
+
+def _split(key: str) -> list:
+    """'neurons.weights[2][4]' -> ['neurons', 'weights', 2, 4]; '[*]' -> '*'."""
+    parts = []
+    for dotted in key.split("."):
+        m = _INDEX.search(dotted)
+        head = dotted[: m.start()] if m else dotted
+        parts.append(head)
+        for idx in _INDEX.findall(dotted):
+            parts.append("*" if idx == "*" else int(idx))
+    return parts
+
+
+def _targets(data: dict, key: str) -> list[tuple[list, object]]:
+    """(container, index) pairs a key refers to, in scenario data; KeyError if it names nothing."""
+    parts = _split(key)
+    nodes = [data]
+    for p in parts[:-1]:
+        nxt = []
+        for n in nodes:
+            nxt.extend(n if p == "*" else [n[p]])
+        nodes = nxt
+    last = parts[-1]
+    out = []
+    for n in nodes:
+        if last == "*":
+            out.extend((n, i) for i in range(len(n)))
+        else:
+            n[last]  # raises if absent
+            out.append((n, last))
+    return out
+
+
+def set_parameters(base: scenario_mod.Scenario, params: list[Parameter], values) -> scenario_mod.Scenario:
+    """The base scenario with each parameter's keys set to its value, validated."""
+    data = copy.deepcopy(base.data)
+    for p, v in zip(params, values):
+        for key in p.keys:
+            for container, idx in _targets(data, key):
+                container[idx] = float(v)
+    return scenario_mod.from_dict(data, base.path)
+
+
+def current_values(base: scenario_mod.Scenario, params: list[Parameter]) -> np.ndarray:
+    vals = []
+    for p in params:
+        xs = [float(c[i]) for key in p.keys for c, i in _targets(base.data, key)]
+        vals.append(float(np.mean(xs)))
+    return np.array(vals)
+
+
+def load_search(path: str | Path) -> SearchConfig:
+    path = Path(path).resolve()
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise scenario_mod.ScenarioError(f"search file not found: {path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise scenario_mod.ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    unknown = sorted(set(raw) - {"search", "objective", "parameters"})
+    if unknown:
+        raise scenario_mod.ScenarioError(f"{unknown[0]}: unknown table; allowed: search, objective, parameters")
+    s = raw.get("search", {})
+    bad = sorted(set(s) - SEARCH_KEYS)
+    if bad:
+        raise scenario_mod.ScenarioError(f"search.{bad[0]}: unknown key; allowed: {', '.join(sorted(SEARCH_KEYS))}")
+    if "scenario" not in s:
+        raise scenario_mod.ScenarioError("search.scenario: missing (required)")
+    base = scenario_mod.load(path.parent / s["scenario"])
+
+    def need(key, kind, lo, hi, default):
+        v = s.get(key, default)
+        if not isinstance(v, kind) or isinstance(v, bool) or not (lo <= v <= hi):
+            raise scenario_mod.ScenarioError(f"search.{key}: {v!r} is out of range; allowed: [{lo}, {hi}]")
+        return v
+
+    params = []
+    for name, spec in raw.get("parameters", {}).items():
+        if isinstance(spec, list):
+            keys, bounds = (name,), spec
+        elif isinstance(spec, dict) and set(spec) == {"keys", "bounds"}:
+            keys, bounds = tuple(spec["keys"]), spec["bounds"]
+        else:
+            raise scenario_mod.ScenarioError(
+                f"parameters.{name}: expected [lo, hi] or {{keys = [...], bounds = [lo, hi]}}")
+        if (len(bounds) != 2 or not all(isinstance(b, (int, float)) for b in bounds)
+                or not bounds[0] < bounds[1]):
+            raise scenario_mod.ScenarioError(f"parameters.{name}: bounds must be [lo, hi] with lo < hi")
+        for key in keys:
+            try:
+                _targets(copy.deepcopy(base.data), key)
+            except (KeyError, IndexError, TypeError):
+                raise scenario_mod.ScenarioError(f"parameters.{name}: {key} is not a scenario key") from None
+        params.append(Parameter(name, keys, float(bounds[0]), float(bounds[1])))
+    if not params:
+        raise scenario_mod.ScenarioError("parameters: at least one parameter to search")
+    try:
+        objective = Objective.from_table(raw.get("objective", {}))
+    except (ValueError, TypeError) as exc:
+        raise scenario_mod.ScenarioError(str(exc)) from None
+    engine = s.get("engine", "local")
+    if engine not in ("local", "dask"):
+        raise scenario_mod.ScenarioError(f"search.engine: {engine!r} is not allowed; allowed: 'local', 'dask'")
+    return SearchConfig(
+        path=path, base=base, parameters=params, objective=objective,
+        seed=need("seed", int, 1, 2**31 - 1, 1),
+        generations=need("generations", int, 1, 100000, 50),
+        population=need("population", int, 2, 10000, 32),
+        sigma0=need("sigma0", (int, float), 1e-6, 1.0, 0.2),
+        workers=need("workers", int, 0, 1024, 0),
+        engine=engine, dask_address=s.get("dask_address", ""),
+    )
+
+
+# --- evaluation ---------------------------------------------------------------------------------
+
+def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, dict]]:
+    """Score a list of candidate scenarios as one batched Simulation (runs in a worker)."""
+    from .simulation import Simulation
+
+    runs = list(scenarios)
+    if objective.pair:
+        runs += [sc.with_overrides({"stability.enabled": False}) for sc in scenarios]
+    sim = Simulation(runs)
+    sim.run(objective.duration)
+    out = []
+    for i in range(len(scenarios)):
+        on = walk_terms(sim, i)
+        off = walk_terms(sim, i + len(scenarios)) if objective.pair else None
+        terms = dict(on=on, off=off)
+        out.append((score(objective, on, off), terms))
+    return out
+
+
+class LocalEvaluator:
+    """Candidates split over local worker processes (each chunk one batch)."""
+
+    def __init__(self, workers: int):
+        self.workers = workers or os.cpu_count() or 1
+        self.pool = ProcessPoolExecutor(self.workers) if self.workers > 1 else None
+
+    def map(self, chunks, objective):
+        if self.pool is None:
+            return [evaluate_chunk(c, objective) for c in chunks]
+        return list(self.pool.map(evaluate_chunk, chunks, [objective] * len(chunks)))
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.shutdown()
+
+
+class DaskEvaluator:
+    """Candidates evaluated on a Dask distributed cluster (a LocalCluster if no address)."""
+
+    def __init__(self, address: str, workers: int):
+        from dask.distributed import Client, LocalCluster
+
+        if address:
+            self.cluster = None
+            self.client = Client(address)
+        else:
+            n = workers or os.cpu_count() or 1
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                        dashboard_address=None)
+            self.client = Client(self.cluster)
+        self.workers = max(1, len(self.client.scheduler_info()["workers"]))
+
+    def map(self, chunks, objective):
+        futures = self.client.map(evaluate_chunk, chunks, [objective] * len(chunks), pure=False)
+        return self.client.gather(futures)
+
+    def close(self):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def make_evaluator(cfg: SearchConfig):
+    if cfg.engine == "dask":
+        return DaskEvaluator(cfg.dask_address, cfg.workers)
+    return LocalEvaluator(cfg.workers)
+
+
+# --- the search ---------------------------------------------------------------------------------
+
+def _denormalise(cfg: SearchConfig, z) -> np.ndarray:
+    lo = np.array([p.lo for p in cfg.parameters])
+    hi = np.array([p.hi for p in cfg.parameters])
+    return lo + np.clip(z, 0.0, 1.0) * (hi - lo)
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def run_search(cfg: SearchConfig, out: Path, resume: bool = False, log=print) -> dict:
+    """Run (or resume) the search; returns the summary written to DIR/best.json."""
+    import cma
+
+    out = Path(out)
+    ckpt = out / "checkpoint.pkl"
+    history_path = out / "history.jsonl"
+    if resume:
+        if not ckpt.exists():
+            raise FileNotFoundError(f"--resume: no checkpoint in {out}")
+        state = pickle.loads(ckpt.read_bytes())
+        es, best, generation = state["es"], state["best"], state["generation"]
+        np.random.set_state(state["rng"])
+        log(f"resuming {out} after generation {generation}")
+    else:
+        if out.exists() and any(out.iterdir()):
+            raise FileExistsError(f"--out {out} is not empty; use --resume to continue it")
+        out.mkdir(parents=True, exist_ok=True)
+        lo = np.array([p.lo for p in cfg.parameters])
+        hi = np.array([p.hi for p in cfg.parameters])
+        x0 = np.clip((current_values(cfg.base, cfg.parameters) - lo) / (hi - lo), 0.0, 1.0)
+        es = cma.CMAEvolutionStrategy(x0, cfg.sigma0, {
+            "seed": cfg.seed, "popsize": cfg.population, "bounds": [0.0, 1.0],
+            "verbose": -9, "verb_disp": 0, "verb_log": 0, "maxiter": cfg.generations,
+        })
+        best = {"score": -math.inf, "values": None, "generation": None, "terms": None}
+        generation = 0
+        history_path.write_text("")
+    evaluator = make_evaluator(cfg)
+    try:
+        while generation < cfg.generations:
+            t0 = time.perf_counter()
+            Z = es.ask()
+            scores = [None] * len(Z)
+            terms = [None] * len(Z)
+            valid = []
+            candidates = []
+            for k, z in enumerate(Z):
+                try:
+                    candidates.append(set_parameters(cfg.base, cfg.parameters, _denormalise(cfg, z)))
+                    valid.append(k)
+                except scenario_mod.ScenarioError:
+                    scores[k] = -1e4  # violates a cross-check (e.g. v_lower > v_upper)
+            n_chunks = max(1, min(evaluator.workers, len(candidates)))
+            chunks = [candidates[j::n_chunks] for j in range(n_chunks)]
+            order = [valid[j::n_chunks] for j in range(n_chunks)]
+            for idx, res in zip(order, evaluator.map(chunks, cfg.objective)):
+                for k, (s, t) in zip(idx, res):
+                    scores[k], terms[k] = s, t
+            es.tell(Z, [-s for s in scores])
+            generation += 1
+            k_best = int(np.argmax(scores))
+            if scores[k_best] > best["score"]:
+                best = {"score": float(scores[k_best]),
+                        "values": _denormalise(cfg, Z[k_best]).tolist(),
+                        "generation": generation, "terms": terms[k_best]}
+            wall = time.perf_counter() - t0
+            rec = {"generation": generation, "best": float(max(scores)),
+                   "median": float(np.median(scores)), "best_so_far": best["score"],
+                   "sigma": float(es.sigma), "wall_s": round(wall, 3)}
+            with open(history_path, "a") as fh:
+                fh.write(json.dumps(rec) + "\n")
+            _atomic_write(ckpt, pickle.dumps({"es": es, "best": best, "generation": generation,
+                                              "rng": np.random.get_state()}))
+            log(f"gen {generation:4d}  best {rec['best']:9.3f}  median {rec['median']:9.3f}  "
+                f"best-so-far {best['score']:9.3f}  sigma {es.sigma:.3g}  {wall:.1f} s")
+    finally:
+        evaluator.close()
+    return write_best(cfg, out, best)
+
+
+def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
+    """Write best.toml (a complete scenario with provenance) and best.json."""
+    import tomli_w
+
+    sc = set_parameters(cfg.base, cfg.parameters, best["values"])
+    data = copy.deepcopy(sc.data)
+    data["body"]["model"] = os.path.relpath(sc.resolve(data["body"]["model"]), out)
+    provenance = (f"cpg-walk identify {cfg.path.name} (seed {cfg.seed}, generation "
+                  f"{best['generation']} of {cfg.generations}, population {cfg.population}, "
+                  f"objective {best['score']:.4f})")
+    data["meta"]["source"] = provenance
+    header = (f"# Identified by {provenance}.\n# Search file: {cfg.path}\n"
+              f"# Base scenario: {cfg.base.path}\n# Searched keys: "
+              + ", ".join(p.name for p in cfg.parameters) + "\n")
+    _atomic_write(out / "best.toml", (header + tomli_w.dumps(data)).encode())
+    summary = {"provenance": provenance, "score": best["score"], "generation": best["generation"],
+               "parameters": {p.name: v for p, v in zip(cfg.parameters, best["values"])},
+               "terms": best["terms"]}
+    _atomic_write(out / "best.json", json.dumps(summary, indent=1).encode())
+    return summary

@@ -1,0 +1,93 @@
+"""Objectives for parameter identification, after the paper's reference 10: the distance walked
+before falling within T seconds, with the terms a user of such a search wants besides: a target
+speed, an upright HAT, regular strides, and (for the paper's claim) a gait that falls without the
+stability controller.
+
+A candidate's score (higher is better; the search minimises its negative):
+
+    score = w_distance * d
+          - w_speed * |v - v_target| * (t_walked / T)
+          - w_upright * mean |th1 - th1_ref|  (rad) * (t_walked / T)
+          - w_regularity * CV of the stride period * (t_walked / T)
+          + w_fall_bonus * (1 if it did not fall)
+
+d is the COG distance walked before a fall (or in T), v its mean speed. With `pair = true` each
+candidate also runs with the stability controller off; that run's distance d_off is pushed into
+[off_distance_min, off_distance_max] (the paper: falls after about 6 m) by
+    - w_off * (max(0, d_off - off_max) + max(0, off_min - d_off)).
+Penalties are scaled by the fraction of T walked so a quick fall cannot buy a good score by
+avoiding them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .analysis import gait_metrics, paper_angles
+
+
+@dataclass(frozen=True)
+class Objective:
+    duration: float = 20.0
+    distance: float = 1.0
+    target_speed: float = 1.2
+    speed: float = 2.0
+    upright: float = 2.0
+    regularity: float = 5.0
+    fall_bonus: float = 5.0
+    pair: bool = False
+    off_distance_min: float = 3.0
+    off_distance_max: float = 15.0
+    off: float = 1.0
+
+    @classmethod
+    def from_table(cls, table: dict) -> "Objective":
+        known = set(cls.__dataclass_fields__)
+        unknown = sorted(set(table) - known)
+        if unknown:
+            raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
+        obj = cls(**table)
+        for name in known - {"pair"}:
+            v = getattr(obj, name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
+                raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
+        if obj.duration <= 0:
+            raise ValueError("objective.duration: must be > 0 s")
+        return obj
+
+
+def walk_terms(sim, i: int) -> dict:
+    """Raw terms of one simulated candidate."""
+    traj = sim.trajectory(i)
+    out = sim.outcome(i)
+    m = gait_metrics(traj, out, skip=2.0)
+    body, sc = sim.bodies[i], sim.scenarios[i]
+    if len(traj["time"]):
+        th, _ = paper_angles(traj["qpos"][::10], traj["qvel"][::10], body.joint_qpos,
+                             body.joint_dof, body.foot_flat_angle)
+        upright = float(np.mean(np.abs(th[:, 0] - sc["feedback.trunk_reference"] * math.pi)))
+    else:
+        upright = math.pi
+    return dict(distance=m["distance"], duration=m["duration"], fell=m["fell"] or m["diverged"],
+                diverged=m["diverged"], speed=m["mean_speed"] or 0.0, upright=upright,
+                stride_cv=m["stride_period_cv"] if m["stride_period_cv"] is not None else 1.0,
+                strides=m["strides"])
+
+
+def score(obj: Objective, on: dict, off: dict | None = None) -> float:
+    """Score of a candidate from its walk terms (and those of its no-controller run)."""
+    if on["diverged"]:
+        return -1e3
+    frac = min(on["duration"] / obj.duration, 1.0)
+    s = obj.distance * on["distance"]
+    s -= frac * (obj.speed * abs(on["speed"] - obj.target_speed) + obj.upright * on["upright"]
+                 + obj.regularity * on["stride_cv"])
+    if not on["fell"]:
+        s += obj.fall_bonus
+    if obj.pair and off is not None:
+        d = off["distance"]
+        s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d))
+    return float(s)

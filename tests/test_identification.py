@@ -1,0 +1,134 @@
+"""The search on a cheap objective: short walks, tiny populations."""
+
+import json
+import pickle
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from cpg_mujoco import scenario
+from cpg_mujoco.identification import (current_values, load_search, run_search,
+                                       set_parameters)
+
+SEARCH = f"""
+[search]
+scenario = "{(ROOT / 'scenarios' / 'flat_walk_no_stability.toml').as_posix()}"
+seed = 3
+generations = 3
+population = 4
+sigma0 = 0.3
+workers = 1
+
+[objective]
+duration = 0.15
+
+[parameters]
+"neurons.u0" = [2.0, 8.0]
+"torques.gain.hip" = [10.0, 100.0]
+[parameters.hip_coupling]
+keys = ["neurons.weights[2][4]", "neurons.weights[4][2]"]
+bounds = [-3.0, 0.0]
+"""
+
+
+@pytest.fixture
+def search_file(tmp_path):
+    p = tmp_path / "search.toml"
+    p.write_text(SEARCH)
+    return p
+
+
+def _quiet(*_):
+    pass
+
+
+def test_parameter_keys_and_ties(search_file):
+    cfg = load_search(search_file)
+    sc = set_parameters(cfg.base, cfg.parameters, [6.0, 42.0, -1.5])
+    assert sc["neurons.u0"] == 6.0 and sc["torques.gain.hip"] == 42.0
+    w = np.array(sc["neurons.weights"])
+    assert w[2, 4] == w[4, 2] == -1.5
+    assert current_values(cfg.base, cfg.parameters) == pytest.approx([5.5, 60.0, -1.0])
+    tied = set_parameters(cfg.base, [type(cfg.parameters[0])("V", ("stability.V[*]",), 0, 2)], [1.7])
+    assert tied["stability.V"] == [1.7] * 6
+
+
+def test_search_stays_in_bounds_and_writes_a_scenario_with_provenance(search_file, tmp_path):
+    cfg = load_search(search_file)
+    out = tmp_path / "run"
+    summary = run_search(cfg, out, log=_quiet)
+    vals = summary["parameters"]
+    for p in cfg.parameters:
+        assert p.lo <= vals[p.name] <= p.hi
+    best = scenario.load(out / "best.toml")  # a complete, valid scenario
+    assert best["neurons.u0"] == pytest.approx(vals["neurons.u0"])
+    assert "seed 3" in best["meta.source"] and "generation" in best["meta.source"]
+    hist = [json.loads(x) for x in (out / "history.jsonl").read_text().splitlines()]
+    assert [h["generation"] for h in hist] == [1, 2, 3]
+    assert summary["score"] == max(h["best"] for h in hist)
+
+
+def test_same_seed_same_search(search_file, tmp_path):
+    cfg = load_search(search_file)
+    a = run_search(cfg, tmp_path / "a", log=_quiet)
+    b = run_search(cfg, tmp_path / "b", log=_quiet)
+    assert a["parameters"] == b["parameters"] and a["score"] == b["score"]
+
+
+def test_resume_after_a_kill_reproduces_the_uninterrupted_search(search_file, tmp_path):
+    cfg = load_search(search_file)
+    full = run_search(cfg, tmp_path / "full", log=_quiet)
+    cfg.generations = 1  # "killed" after generation 1
+    run_search(cfg, tmp_path / "part", log=_quiet)
+    assert pickle.loads((tmp_path / "part" / "checkpoint.pkl").read_bytes())["generation"] == 1
+    cfg.generations = 3
+    resumed = run_search(cfg, tmp_path / "part", resume=True, log=_quiet)
+    assert resumed["parameters"] == full["parameters"] and resumed["score"] == full["score"]
+    h_full = (tmp_path / "full" / "history.jsonl").read_text().splitlines()
+    h_part = (tmp_path / "part" / "history.jsonl").read_text().splitlines()
+    strip = lambda lines: [{k: v for k, v in json.loads(x).items() if k != "wall_s"} for x in lines]  # noqa: E731
+    assert strip(h_full) == strip(h_part)
+
+
+def test_refuses_to_overwrite_a_search(search_file, tmp_path):
+    cfg = load_search(search_file)
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "x").write_text("")
+    with pytest.raises(FileExistsError):
+        run_search(cfg, out, log=_quiet)
+
+
+def test_local_processes_and_dask_give_the_same_result(search_file, tmp_path):
+    cfg = load_search(search_file)
+    cfg.generations = 2
+    serial = run_search(cfg, tmp_path / "serial", log=_quiet)
+    cfg.workers = 2
+    local = run_search(cfg, tmp_path / "local", log=_quiet)
+    cfg.engine = "dask"  # a LocalCluster of 2 worker processes on this machine
+    dask = run_search(cfg, tmp_path / "dask", log=_quiet)
+    assert serial["parameters"] == local["parameters"] == dask["parameters"]
+
+
+@pytest.mark.parametrize("text,msg", [
+    ('"neurons.nope" = [0.0, 1.0]', "not a scenario key"),
+    ('"neurons.u0" = [3.0, 1.0]', "lo < hi"),
+])
+def test_bad_search_files(tmp_path, text, msg):
+    p = tmp_path / "s.toml"
+    p.write_text(SEARCH.split("[parameters]")[0] + "[parameters]\n" + text + "\n")
+    with pytest.raises(scenario.ScenarioError, match=msg):
+        load_search(p)
+
+
+def test_cli_identify(search_file, tmp_path):
+    out = tmp_path / "cli"
+    r = subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", "identify", str(search_file),
+                        "--out", str(out), "--generations", "1"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "gen    1" in r.stdout
+    tomllib.loads((out / "best.toml").read_text())
