@@ -7,6 +7,10 @@ Data flow: scenario -> body (MJCF + MjSpec) -> simulation loop (sense, neurons, 
 
 __version__ = "0.1.0"
 
+from . import _gl  # noqa: E402
+
+_gl.choose()  # before anything imports mujoco: headless rendering needs MUJOCO_GL set first
+
 from .scenario import ScenarioError, load as load_scenario  # noqa: E402
 
 

@@ -1,4 +1,4 @@
-"""Command line: `cpg-walk run SCENARIO --out DIR`, `cpg-walk identify SEARCH --out DIR`."""
+"""Command line: `cpg-walk run | identify | render` (see --help)."""
 
 from __future__ import annotations
 
@@ -61,6 +61,20 @@ def _identify(args) -> int:
     return 0
 
 
+def _render(args) -> int:
+    from .render import RenderUnavailable, render
+
+    try:
+        n = render(args.source, args.out, compare=args.compare, fps=args.fps, width=args.width,
+                   height=args.height, show_overlay=not args.no_overlay, duration=args.duration,
+                   progress=not args.quiet)
+    except RenderUnavailable as exc:
+        print(f"cpg-walk: cannot render: {exc}", file=sys.stderr)
+        return 4
+    print(f"wrote {n} frames at {args.fps:g} fps to {args.out}")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="cpg-walk", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -81,6 +95,17 @@ def main(argv=None) -> int:
     s.add_argument("--engine", choices=("local", "dask"), help="override search.engine")
     s.add_argument("--generations", type=int, help="override search.generations")
     s.set_defaults(func=_identify)
+    v = sub.add_parser("render", help="headless MP4 of a run (bundle folder or scenario file)")
+    v.add_argument("source", help="result bundle folder, or a scenario file to simulate")
+    v.add_argument("--out", required=True, help="video file (.mp4)")
+    v.add_argument("--compare", help="a second bundle or scenario, shown side by side")
+    v.add_argument("--fps", type=float, default=30.0)
+    v.add_argument("--width", type=int, default=640)
+    v.add_argument("--height", type=int, default=480)
+    v.add_argument("--duration", type=float, help="simulated seconds, when rendering a scenario")
+    v.add_argument("--no-overlay", action="store_true", help="no time/state/velocity/tau_s text")
+    v.add_argument("--quiet", action="store_true")
+    v.set_defaults(func=_render)
     args = p.parse_args(argv)
     try:
         return args.func(args)

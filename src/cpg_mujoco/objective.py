@@ -5,13 +5,14 @@ stability controller.
 
 A candidate's score (higher is better; the search minimises its negative):
 
-    score = w_distance * d
+    score = w_distance * min(d, speed_cap * t_walked) + w_time * t_walked
           - w_speed * |v - v_target| * (t_walked / T)
           - w_upright * mean |th1 - th1_ref|  (rad) * (t_walked / T)
           - w_regularity * CV of the stride period * (t_walked / T)
           + w_fall_bonus * (1 if it did not fall)
 
-d is the COG distance walked before a fall (or in T), v its mean speed. With `pair = true` each
+d is the COG distance walked before a fall (or in T), v its mean speed. Distance counts only up to
+`speed_cap` m/s, so a dive or a slide cannot outscore a walk; the time term rewards staying up. With `pair = true` each
 candidate also runs with the stability controller off; that run's distance d_off is pushed into
 [off_distance_min, off_distance_max] (the paper: falls after about 6 m) by
     - w_off * (max(0, d_off - off_max) + max(0, off_min - d_off)).
@@ -33,6 +34,8 @@ from .analysis import gait_metrics, paper_angles
 class Objective:
     duration: float = 20.0
     distance: float = 1.0
+    speed_cap: float = 2.0
+    time: float = 0.5
     target_speed: float = 1.2
     speed: float = 2.0
     upright: float = 2.0
@@ -82,7 +85,8 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     if on["diverged"]:
         return -1e3
     frac = min(on["duration"] / obj.duration, 1.0)
-    s = obj.distance * on["distance"]
+    s = obj.distance * min(on["distance"], obj.speed_cap * on["duration"])
+    s += obj.time * on["duration"]
     s -= frac * (obj.speed * abs(on["speed"] - obj.target_speed) + obj.upright * on["upright"]
                  + obj.regularity * on["stride_cv"])
     if not on["fell"]:

@@ -390,7 +390,10 @@ class Simulation:
     >>> sim = Simulation([scenario]); sim.run(10.0)
     """
 
-    def __init__(self, scenarios: Scenario | Sequence[Scenario], seeds: Sequence[int] | None = None):
+    def __init__(self, scenarios: Scenario | Sequence[Scenario], seeds: Sequence[int] | None = None,
+                 bodies: Sequence[Body] | None = None, datas: Sequence[mujoco.MjData] | None = None):
+        """`bodies` and `datas` (one per scenario) let a caller supply the compiled models and the
+        MjData to step, e.g. the dm_control Physics' own data; by default both are made here."""
         self.scenarios = [scenarios] if isinstance(scenarios, Scenario) else list(scenarios)
         if not self.scenarios:
             raise ValueError("Simulation needs at least one scenario")
@@ -404,7 +407,7 @@ class Simulation:
         self.seeds = list(seeds) if seeds is not None else [sc["simulation.seed"] for sc in self.scenarios]
         if len(self.seeds) != len(self.scenarios):
             raise ValueError("one seed per scenario")
-        self.bodies = [build_model(sc) for sc in self.scenarios]
+        self.bodies = list(bodies) if bodies is not None else [build_model(sc) for sc in self.scenarios]
         sadr = {tuple(b.sensor_addresses) for b in self.bodies}
         if len(sadr) > 1:
             raise ValueError("all scenarios of a batch need the same sensor layout")
@@ -413,7 +416,9 @@ class Simulation:
         self._jd = self.bodies[0].joint_dof.astype(np.int64)
         self._foot_rows = (6 * self.bodies[0].foot_body).astype(np.int64)
         self.params = pack(self.scenarios, self.bodies)
-        self.datas = [mujoco.MjData(b.model) for b in self.bodies]
+        self.datas = list(datas) if datas is not None else [mujoco.MjData(b.model) for b in self.bodies]
+        if len(self.bodies) != self.n or len(self.datas) != self.n:
+            raise ValueError("one body and one MjData per scenario")
         self.reset()
 
     @property
