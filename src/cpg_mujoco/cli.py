@@ -1,4 +1,4 @@
-"""Command line: `cpg-walk run | identify | render` (see --help)."""
+"""Command line: `cpg-walk run | identify | render | compare` (see --help)."""
 
 from __future__ import annotations
 
@@ -75,6 +75,22 @@ def _render(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from .compare import write_report
+
+    sc = scenario_mod.load(args.scenario)
+    report = write_report(sc, args.out, states=args.states, duration=args.duration)
+    err = report["random_state_check"]["max_relative_error"]
+    runs = report["side_by_side"]["runs"]
+    print(f"random states: max relative error M {err['mass_matrix']:.1e}, bias {err['bias']:.1e}, "
+          f"qacc {err['qacc']:.1e}")
+    for name in ("analytic_euler", "analytic_rk4"):
+        d = runs[name]["max_angle_difference_in_window_rad"]
+        print(f"{name} vs MuJoCo: max joint-angle difference over the first second {d:.2e} rad")
+    print(f"report in {args.out}")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="cpg-walk", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -106,6 +122,12 @@ def main(argv=None) -> int:
     v.add_argument("--no-overlay", action="store_true", help="no time/state/velocity/tau_s text")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=_render)
+    c = sub.add_parser("compare", help="the analytic model of eq. 1 against MuJoCo")
+    c.add_argument("scenario")
+    c.add_argument("--out", required=True, help="report folder (report.json, report.md, overlay.png)")
+    c.add_argument("--states", type=int, default=1000, help="random states for the M/bias/qacc check")
+    c.add_argument("--duration", type=float, default=20.0, help="side-by-side run length (s)")
+    c.set_defaults(func=_compare)
     args = p.parse_args(argv)
     try:
         return args.func(args)

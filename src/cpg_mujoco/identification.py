@@ -342,8 +342,9 @@ def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
                   f"{best['generation']} of {cfg.generations}, population {cfg.population}, "
                   f"objective {best['score']:.4f})")
     data["meta"]["source"] = provenance
-    header = (f"# Identified by {provenance}.\n# Search file: {cfg.path}\n"
-              f"# Base scenario: {cfg.base.path}\n# Searched keys: "
+    rel = lambda p: os.path.relpath(p, out.resolve()) if p else None  # noqa: E731
+    header = (f"# Identified by {provenance}.\n# Search file: {rel(cfg.path)}\n"
+              f"# Base scenario: {rel(cfg.base.path)}\n# Searched keys: "
               + ", ".join(p.name for p in cfg.parameters) + "\n")
     _atomic_write(out / "best.toml", (header + tomli_w.dumps(data)).encode())
     summary = {"provenance": provenance, "score": best["score"], "generation": best["generation"],
