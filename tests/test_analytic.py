@@ -99,13 +99,16 @@ def test_same_integration_scheme_gives_the_same_walk():
 
 
 def test_rk4_and_mujoco_euler_converge_with_the_time_step():
+    """RK4 against MuJoCo's first-order Euler: the difference shrinks with dt, and halves with
+    it once dt is small (measured: 0.0119, 0.0075, 0.0048, 0.0024 rad over the first 0.1 s)."""
     sc = load(FLAT)
     diffs = []
-    for dt in (5e-4, 1e-4):
+    for dt in (5e-4, 2.5e-4, 1e-4, 5e-5):
         s = sc.with_overrides({"simulation.timestep": dt})
-        diffs.append(compare.side_by_side(s, 0.2)["runs"]["analytic_rk4"]
+        diffs.append(compare.side_by_side(s, 0.1)["runs"]["analytic_rk4"]
                      ["max_angle_difference_in_window_rad"])
-    assert diffs[1] < diffs[0] / 3  # first order in dt (MuJoCo's Euler)
+    assert all(b < a for a, b in zip(diffs, diffs[1:])), diffs
+    assert 0.4 < diffs[3] / diffs[2] < 0.6, diffs  # first order in dt
 
 
 def test_cli_compare_writes_a_report(tmp_path):

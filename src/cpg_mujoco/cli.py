@@ -1,4 +1,4 @@
-"""Command line: `cpg-walk run | identify | render | compare` (see --help)."""
+"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts`."""
 
 from __future__ import annotations
 
@@ -91,6 +91,85 @@ def _compare(args) -> int:
     return 0
 
 
+def _analyze(args) -> int:
+    import json
+    from pathlib import Path
+
+    import numpy as np
+
+    from .figures import plt
+    from .limit_cycle import floquet_multipliers, stride_statistics
+
+    run = Path(args.run_dir)
+    with np.load(run / "trajectory.npz") as z:
+        traj = {k: z[k] for k in z.files}
+    sc = scenario_mod.from_dict(json.loads((run / "scenario.json").read_text()))
+    stats = stride_statistics(traj, last=args.last)
+    metrics = json.loads((run / "metrics.json").read_text())
+    if args.floquet and not metrics["fell"] and not metrics["diverged"]:
+        settle = min(args.settle, max(metrics["duration"] - 5.0, 1.0))
+        stats["floquet"] = floquet_multipliers(sc, settle=settle)
+    (run / "limit_cycle.json").write_text(json.dumps(stats, indent=1))
+    if stats["return_distances"]:
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        ax.semilogy(stats["return_distances"], ".-")
+        ax.set_xlabel("return k (right heel strike)")
+        ax.set_ylabel("|x_{k+1} - x_k| (scaled)")
+        ax.set_title("Poincare returns")
+        fig.tight_layout()
+        fig.savefig(run / "limit_cycle.png", dpi=110)
+        plt.close(fig)
+    fl = stats.get("floquet", {}).get("largest") if stats.get("floquet") else None
+    print(f"{stats['strides']} strides; period variation over the last {args.last}: "
+          f"{stats['period_variation']}; returns shrink: {stats['returns_shrink']}; "
+          f"largest Floquet multiplier: {fl}")
+    return 0
+
+
+def _figure(args) -> int:
+    import json
+    from pathlib import Path
+
+    import numpy as np
+
+    from .body import build_model
+    from .figures import paper_figure
+
+    pairs = []
+    for d in (args.without, args.with_):
+        d = Path(d)
+        sc = scenario_mod.from_dict(json.loads((d / "scenario.json").read_text()))
+        with np.load(d / "trajectory.npz") as z:
+            traj = {k: z[k] for k in z.files}
+        m = json.loads((d / "metrics.json").read_text())
+        state = "with" if sc["stability.enabled"] else "without"
+        title = (f"{state} stability controller ({sc['meta.name']}): "
+                 + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
+                    else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s"))
+        pairs.append((title, build_model(sc), traj))
+    paper_figure(pairs, Path(args.out))
+    print(f"figure in {args.out}")
+    return 0
+
+
+def _starts(args) -> int:
+    import json
+    from pathlib import Path
+
+    from .experiments import perturbed_starts
+
+    res = []
+    for path in args.scenarios:
+        r = perturbed_starts(scenario_mod.load(path), n=args.n, sigma=args.sigma,
+                             duration=args.duration)
+        res.append(r)
+        print(f"{r['scenario']}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
+              f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
+    if args.out:
+        Path(args.out).write_text(json.dumps(res, indent=1))
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="cpg-walk", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -128,6 +207,25 @@ def main(argv=None) -> int:
     c.add_argument("--states", type=int, default=1000, help="random states for the M/bias/qacc check")
     c.add_argument("--duration", type=float, default=20.0, help="side-by-side run length (s)")
     c.set_defaults(func=_compare)
+    a = sub.add_parser("analyze", help="limit-cycle figures of a run: stride periods, Poincare "
+                       "returns, Floquet multipliers (written into the bundle)")
+    a.add_argument("run_dir")
+    a.add_argument("--last", type=int, default=20, help="strides for the period variation")
+    a.add_argument("--no-floquet", dest="floquet", action="store_false")
+    a.add_argument("--settle", type=float, default=40.0, help="s before the Floquet fixed point")
+    a.set_defaults(func=_analyze)
+    f = sub.add_parser("figure", help="the paper's Fig. 3/4 layout from two bundles")
+    f.add_argument("without", help="bundle without the stability controller")
+    f.add_argument("with_", metavar="with", help="bundle with the stability controller")
+    f.add_argument("--out", required=True, help="PNG file")
+    f.set_defaults(func=_figure)
+    p2 = sub.add_parser("starts", help="perturbed-start statistics of scenarios")
+    p2.add_argument("scenarios", nargs="+")
+    p2.add_argument("--n", type=int, default=20)
+    p2.add_argument("--sigma", type=float, default=0.02, help="rad")
+    p2.add_argument("--duration", type=float)
+    p2.add_argument("--out", help="JSON file")
+    p2.set_defaults(func=_starts)
     args = p.parse_args(argv)
     try:
         return args.func(args)

@@ -130,3 +130,20 @@ def _save(fig, path: Path) -> str:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path.name
+
+
+def paper_figure(pairs: list[tuple[str, Body, dict]], out: Path) -> None:
+    """The paper's Fig. 3 / Fig. 4 layout, one column per run (e.g. without and with the
+    stability controller): (a) stick figure, (b) neuron outputs, (c) phase portraits, (d) tau_s."""
+    n = len(pairs)
+    fig = plt.figure(figsize=(8 * n, 16))
+    grid = fig.add_gridspec(4, 3 * n, height_ratios=[1.0, 1.6, 1.0, 0.8])
+    for col, (title, body, traj) in enumerate(pairs):
+        c0 = 3 * col
+        ax = fig.add_subplot(grid[0, c0:c0 + 3])
+        panel_stick(ax, body, traj, every=max(0.1, float(traj["time"][-1]) / 60))
+        ax.set_title(f"{title}\n(a) stick figure")
+        panel_neurons(fig.add_subplot(grid[1, c0:c0 + 3]), traj)
+        panel_phase([fig.add_subplot(grid[2, c0 + k]) for k in range(3)], body, traj)
+        panel_tau_s(fig.add_subplot(grid[3, c0:c0 + 3]), traj)
+    _save(fig, Path(out))

@@ -98,7 +98,8 @@ SCHEMA: dict[str, Any] = {
         "trunk_reference": _f(0.0, 1.0, "x pi rad"),
         "foot_flat_angle": _f(-math.pi, math.pi, "rad"),
     },
-    "torques": {"gain": Spec("joint_types", 0.0, 1e4, "N m per unit output")},
+    "torques": {"gain": Spec("joint_types", 0.0, 1e4, "N m per unit output"),
+                "limit": Spec("joint_types", 0.0, 1e4, "N m")},
     "passive": {
         "lower": Spec("joint_types", -180.0, 180.0, "deg"),
         "upper": Spec("joint_types", -180.0, 180.0, "deg"),

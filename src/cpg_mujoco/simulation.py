@@ -71,7 +71,8 @@ class Params:
     beta: np.ndarray
     u0: np.ndarray
     feedback: np.ndarray  # (N, 11): q1..q9, trunk reference (rad), foot flat angle (rad)
-    joint: np.ndarray  # (N, 5, 7): gain, lower, upper (rad), limit stiffness, limit damping
+    joint: np.ndarray  # (N, 6, 7): gain, lower, upper (rad), limit stiffness, limit damping,
+    #                      muscle torque limit
     V: np.ndarray  # (N, 6)
     stab: np.ndarray  # (N, 9) see ST_*
     ground: np.ndarray  # (N, 9) see GR_*
@@ -111,6 +112,7 @@ def pack(scenarios: Sequence[Scenario], bodies: Sequence[Body]) -> Params:
                 np.radians(_per_joint(sc["passive.upper"])),
                 _per_joint(sc["passive.stiffness"]),
                 _per_joint(sc["passive.limit_damping"]),
+                _per_joint(sc["torques.limit"]),
             ]),
             V=np.array(st["V"], float),
             stab=np.array([
@@ -259,7 +261,11 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
     torque[i, 2, 5] = -brake[0]  # plantarflexion = negative dorsiflexion torque
     torque[i, 2, 6] = -brake[1]
     for j in range(7):
-        ctrl[j] = torque[i, 0, j] + torque[i, 1, j] + torque[i, 2, j] + extra_torque[i, j]
+        # Muscles saturate: active + braking + residual torque within +-limit; the passive
+        # (tissue) torque adds outside the muscles' limit.
+        lim = joint[i, 5, j]
+        muscle = min(max(torque[i, 0, j] + torque[i, 2, j] + extra_torque[i, j], -lim), lim)
+        ctrl[j] = muscle + torque[i, 1, j]
     sensory_input(th, dth, heel_x, toe_x, right_on, left_on, fb[i, :9], fb[i, FB_TRUNK_REF],
                   fb[i, FB_FOOT_FLAT], Sfb)
 

@@ -1,0 +1,31 @@
+"""Experiments over many runs: perturbed starts (is a gait a fluke?)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scenario import Scenario
+from .simulation import Simulation
+
+
+def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: float | None = None,
+                     first_seed: int = 0) -> dict:
+    """Run n starts with independent normal perturbations (std sigma rad) of the initial pelvis
+    pitch and joint angles, as one batch; count how many walk the whole duration."""
+    sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
+    seeds = list(range(first_seed, first_seed + n))
+    sim = Simulation([sc] * n, seeds=seeds)
+    sim.run(duration)
+    duration = sc["simulation.duration"] if duration is None else duration
+    runs = []
+    for i, seed in enumerate(seeds):
+        out = sim.outcome(i)
+        tr = sim.trajectory(i)
+        dist = float(tr["cog"][-1, 0] - tr["cog"][0, 0]) if len(tr["time"]) else 0.0
+        runs.append({"seed": seed, "walked_full_duration": out.cause is None,
+                     "fall_time": out.time, "cause": out.cause, "distance": dist})
+    walked = sum(r["walked_full_duration"] for r in runs)
+    return {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
+            "sigma_rad": sigma, "duration": duration, "walked": walked,
+            "fraction_walked": walked / n,
+            "median_distance": float(np.median([r["distance"] for r in runs])), "runs": runs}

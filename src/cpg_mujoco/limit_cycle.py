@@ -1,0 +1,155 @@
+"""Limit-cycle analysis of a walk: stride-period variation, Poincare returns, Floquet multipliers.
+
+Poincare section: the right heel strike (right foot contact onset, from the global states). The
+state on the section is the full state of the walker and its controller without the forward
+position: qpos[1:], qvel, the neurons u and v, and tau_s.
+
+Floquet multipliers are the eigenvalues of the return map's Jacobian at its fixed point, estimated
+by central finite differences: the state at a late heel strike is taken as the fixed point x*,
+each coordinate is perturbed by +-eps (scaled by its spread along the walk), every perturbed
+state is simulated (as one batch) to its next right heel strike, and the columns of the Jacobian
+are the differences of the returns. The return map of a walker with impacts is only piecewise
+smooth and the section is met at step resolution, so eps must stay large against dt-level timing
+noise and small against the cycle; `floquet_multipliers` reports the estimate at the first eps
+and, as a check of its robustness, at the others.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from .analysis import contacts, strikes
+from .simulation import RUNNING, Simulation
+
+MIN_STRIDE = 0.3  # s: a return earlier than this is the same strike seen twice
+
+
+def section_states(traj: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(times, states) at each right heel strike of a recorded trajectory."""
+    right, _ = contacts(traj["global_state"])
+    idx = strikes(right)
+    x = np.concatenate([traj["qpos"][:, 1:], traj["qvel"], traj["u"], traj["v"],
+                        traj["tau_s"][:, None]], axis=1)
+    return traj["time"][idx], x[idx]
+
+
+def stride_statistics(traj: dict, last: int = 20) -> dict:
+    t, x = section_states(traj)
+    periods = np.diff(t)
+    out = {"strides": int(len(periods)), "last": last, "period_variation": None,
+           "return_distances": None, "returns_shrink": None}
+    if len(periods) >= 2:
+        tail = periods[-last:]
+        out["period_variation"] = float((tail.max() - tail.min()) / tail.mean())
+        out["period_mean"] = float(tail.mean())
+    if len(x) >= 3:
+        scale = np.maximum(x.std(axis=0), 1e-9)
+        dist = np.linalg.norm(np.diff(x, axis=0) / scale, axis=1)
+        out["return_distances"] = dist.tolist()
+        half = len(dist) // 2
+        out["returns_shrink"] = bool(dist[half:].mean() < dist[:half].mean())
+        k = np.arange(len(dist))
+        out["return_distance_log_slope"] = float(np.polyfit(k, np.log(dist + 1e-12), 1)[0])
+    return out
+
+
+def jacobian_eigenvalues(return_map, x_star: np.ndarray, eps: np.ndarray) -> np.ndarray:
+    """Eigenvalues of d(return_map)/dx at x_star by central differences (return_map: batch of
+    states (n, d) -> returns (n, d))."""
+    d = len(x_star)
+    E = np.diag(eps)
+    batch = np.concatenate([x_star + E, x_star - E])
+    ret = return_map(batch)
+    J = (ret[:d] - ret[d:]) / (2 * eps)[None, :]
+    return np.linalg.eigvals(J.T)
+
+
+class _Cloner:
+    """Puts full walker states into a batch Simulation and runs each to its next heel strike."""
+
+    def __init__(self, scenario, dt_guard: float = MIN_STRIDE):
+        self.scenario = scenario
+        self.guard = dt_guard
+
+    @staticmethod
+    def state_of(sim: Simulation, i: int = 0) -> np.ndarray:
+        d = sim.datas[i]
+        st = sim.state
+        return np.concatenate([d.qpos[1:], d.qvel, st.u[i], st.v[i], [st.tau_s[i]]])
+
+    def set_state(self, sim: Simulation, i: int, x: np.ndarray, template: mujoco.MjData, state0):
+        m = sim.bodies[i].model
+        d = sim.datas[i]
+        mujoco.mj_copyData(d, m, template)
+        nq1 = m.nq - 1
+        d.qpos[1:] = x[:nq1]
+        d.qvel[:] = x[nq1:nq1 + m.nv]
+        k = nq1 + m.nv
+        for name, val in state0.__dict__.items():
+            getattr(sim.state, name)[i] = val[0]
+        sim.state.u[i] = x[k:k + 14]
+        sim.state.v[i] = x[k + 14:k + 28]
+        sim.state.tau_s[i] = x[k + 28]
+        mujoco.mj_forward(m, d)
+
+    def run_to_strike(self, sim: Simulation, max_time: float = 3.0) -> np.ndarray:
+        """Advance each simulation to its next right heel strike; returns the states there."""
+        n = sim.n
+        done = np.zeros(n, bool)
+        out = np.full((n, len(self.state_of(sim, 0))), np.nan)
+        was_on = np.zeros(n, bool)
+        steps = int(max_time / sim.dt)
+        guard = int(self.guard / sim.dt)
+        for k in range(steps):
+            sim.advance(1, record=False)
+            on = np.isin(sim.state.gstate, (0, 1, 2, 3))
+            hit = on & ~was_on & ~done & (k >= guard)
+            for i in np.flatnonzero(hit):
+                out[i] = self.state_of(sim, i)
+                done[i] = True
+            was_on = on
+            if done.all() or not (sim.state.status == RUNNING).any():
+                break
+        return out
+
+
+def floquet_multipliers(scenario, settle: float = 40.0, eps_scales=(1e-3, 1e-2)) -> dict:
+    """Largest Floquet multiplier magnitudes of the walk, estimated at a heel strike after
+    `settle` seconds, for each relative perturbation size in eps_scales."""
+    ref = Simulation(scenario)
+    ref.allocate_recording(settle)
+    ref.advance(int(settle / ref.dt))
+    if ref.state.status[0] != RUNNING:
+        return {"error": f"the walk did not last {settle} s", "largest": None}
+    cl = _Cloner(scenario)
+    x_star = cl.run_to_strike(ref)[0]
+    if np.isnan(x_star).any():
+        return {"error": "no heel strike after the settling time", "largest": None}
+    template = mujoco.MjData(ref.bodies[0].model)
+    mujoco.mj_copyData(template, ref.bodies[0].model, ref.datas[0])
+    state0 = ref.state.copy()
+    traj = ref.trajectory()
+    _, xs = section_states(traj)
+    spread = np.maximum(xs[len(xs) // 2:].std(axis=0), 1e-3) if len(xs) > 4 else np.ones_like(x_star)
+
+    def return_map(batch):
+        sim = Simulation([scenario] * len(batch))
+        for i, x in enumerate(batch):
+            cl.set_state(sim, i, x, template, state0)
+        return cl.run_to_strike(sim)
+
+    # The fixed point: where the reference state returns after one more stride.
+    result = {"fixed_point_return_distance": None, "largest": None, "by_eps": {}}
+    back = return_map(x_star[None, :])[0]
+    result["fixed_point_return_distance"] = float(np.linalg.norm((back - x_star) / spread))
+    for s in eps_scales:
+        eig = jacobian_eigenvalues(return_map, x_star, s * spread)
+        if not np.isfinite(eig).all():
+            result["by_eps"][str(s)] = None
+            continue
+        mags = np.sort(np.abs(eig))[::-1]
+        result["by_eps"][str(s)] = mags[:5].tolist()
+    first = result["by_eps"].get(str(eps_scales[0]))
+    result["largest"] = float(first[0]) if first else None  # the estimate; other eps: a check
+    return result
