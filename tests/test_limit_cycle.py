@@ -1,0 +1,73 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import FLAT, ROOT
+from cpg_mujoco import limit_cycle
+from cpg_mujoco.experiments import perturbed_starts
+from cpg_mujoco.scenario import load
+
+
+def test_jacobian_eigenvalues_of_a_known_map():
+    rng = np.random.default_rng(0)
+    V = rng.normal(size=(4, 4))
+    J = V @ np.diag([0.8, -0.5, 0.3, 0.1]) @ np.linalg.inv(V)
+    x_star = rng.normal(size=4)
+    f = lambda X: x_star + (X - x_star) @ J.T + 0.05 * ((X - x_star) ** 2)  # noqa: E731
+    eig = limit_cycle.jacobian_eigenvalues(f, x_star, np.full(4, 1e-4))
+    assert np.sort(np.abs(eig)) == pytest.approx([0.1, 0.3, 0.5, 0.8], abs=1e-6)
+
+
+def _synthetic_walk(decay, period=1.0, strides=30, dt=0.01):
+    t = np.arange(0, strides * period, dt)
+    phase = (t % period) / period
+    g = np.where(phase < 0.1, 0, np.where(phase < 0.5, 1, np.where(phase < 0.6, 3, 4)))
+    amp = 1 + 0.5 * decay ** (t / period)
+    wave = amp[:, None] * np.cos(2 * np.pi * phase)[:, None]
+    n = len(t)
+    return dict(time=t, global_state=g, qpos=np.hstack([t[:, None], np.tile(wave, 9)]),
+                qvel=np.tile(wave, 10), u=np.tile(wave, 14), v=np.tile(wave, 14),
+                tau_s=np.zeros(n))
+
+
+def test_stride_statistics_see_convergence_and_divergence():
+    conv = limit_cycle.stride_statistics(_synthetic_walk(0.7))
+    assert conv["strides"] == 28  # strikes at t = 1..29 s (t = 0 starts on the ground)
+    assert conv["period_variation"] == pytest.approx(0.0, abs=1e-9)
+    assert conv["returns_shrink"] and conv["return_distance_log_slope"] < 0
+    div = limit_cycle.stride_statistics(_synthetic_walk(1.1))
+    assert not div["returns_shrink"]
+
+
+def test_perturbed_starts_count_and_are_reproducible(flat):
+    a = perturbed_starts(flat, n=3, sigma=0.02, duration=0.3)
+    b = perturbed_starts(flat, n=3, sigma=0.02, duration=0.3)
+    assert a == b and a["n"] == 3 and 0 <= a["walked"] <= 3
+    assert len({r["distance"] for r in a["runs"]}) == 3  # the starts do differ
+
+
+def test_floquet_on_a_walk_that_falls_says_so(flat):
+    r = limit_cycle.floquet_multipliers(flat, settle=1.0)
+    assert r["largest"] is None and "did not last" in r["error"]
+
+
+def test_cli_analyze_and_figure(tmp_path):
+    def cli(*a):
+        r = subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", *a], capture_output=True,
+                           text=True)
+        assert r.returncode == 0, r.stderr
+        return r.stdout
+
+    cli("run", str(FLAT), "--out", str(tmp_path / "on"), "--duration", "0.3", "--quiet", "--no-figures")
+    cli("run", str(ROOT / "scenarios" / "flat_walk_no_stability.toml"), "--out",
+        str(tmp_path / "off"), "--duration", "0.3", "--quiet", "--no-figures")
+    cli("analyze", str(tmp_path / "on"))
+    stats = json.loads((tmp_path / "on" / "limit_cycle.json").read_text())
+    assert "period_variation" in stats
+    cli("figure", str(tmp_path / "off"), str(tmp_path / "on"), "--out", str(tmp_path / "fig.png"))
+    assert (tmp_path / "fig.png").read_bytes()[:4] == b"\x89PNG"
+    out = cli("starts", str(FLAT), "--n", "2", "--duration", "0.2", "--out", str(tmp_path / "s.json"))
+    assert "starts walked" in out and json.loads((tmp_path / "s.json").read_text())[0]["n"] == 2
