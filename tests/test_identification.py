@@ -69,7 +69,7 @@ def test_search_stays_in_bounds_and_writes_a_scenario_with_provenance(search_fil
     assert "seed 3" in best["meta.source"] and "generation" in best["meta.source"]
     hist = [json.loads(x) for x in (out / "history.jsonl").read_text().splitlines()]
     assert [h["generation"] for h in hist] == [1, 2, 3]
-    assert summary["score"] == max(h["best"] for h in hist)
+    assert summary["score"] >= max(h["best"] for h in hist)  # the start point counts too
 
 
 def test_same_seed_same_search(search_file, tmp_path):

@@ -285,11 +285,17 @@ def run_search(cfg: SearchConfig, out: Path, resume: bool = False, log=print) ->
             "seed": cfg.seed, "popsize": cfg.population, "bounds": [0.0, 1.0],
             "verbose": -9, "verb_disp": 0, "verb_log": 0, "maxiter": cfg.generations,
         })
-        best = {"score": -math.inf, "values": None, "generation": None, "terms": None}
         generation = 0
         history_path.write_text("")
     evaluator = make_evaluator(cfg)
     try:
+        if not resume:  # the start point itself is the first best: a search never ends worse
+            start = _denormalise(cfg, x0)
+            (s0, t0_terms), = evaluator.map([[set_parameters(cfg.base, cfg.parameters, start)]],
+                                            cfg.objective)[0]
+            best = {"score": float(s0), "values": start.tolist(), "generation": 0,
+                    "terms": t0_terms}
+            log(f"start point: objective {s0:.3f}")
         while generation < cfg.generations:
             t0 = time.perf_counter()
             Z = es.ask()
@@ -328,7 +334,28 @@ def run_search(cfg: SearchConfig, out: Path, resume: bool = False, log=print) ->
                 f"best-so-far {best['score']:9.3f}  sigma {es.sigma:.3g}  {wall:.1f} s")
     finally:
         evaluator.close()
+    plot_history(history_path, out / "history.png")
     return write_best(cfg, out, best)
+
+
+def plot_history(history_path: Path, png: Path) -> None:
+    """Objective history of a search: best and median of each generation, best so far."""
+    from .figures import plt
+
+    rows = [json.loads(line) for line in Path(history_path).read_text().splitlines() if line]
+    if not rows:
+        return
+    g = [r["generation"] for r in rows]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(g, [r["best"] for r in rows], ".", ms=2, label="generation best")
+    ax.plot(g, [r["median"] for r in rows], lw=0.8, label="generation median")
+    ax.plot(g, [r["best_so_far"] for r in rows], lw=1.5, label="best so far")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("objective")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
 
 
 def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
