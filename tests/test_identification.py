@@ -132,3 +132,18 @@ def test_cli_identify(search_file, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "gen    1" in r.stdout
     tomllib.loads((out / "best.toml").read_text())
+
+
+def test_several_starts_score_the_mean_over_perturbed_starts(flat):
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import Objective
+
+    obj = Objective(duration=0.2, starts=3, start_sigma=0.05)
+    (s, terms), = evaluate_chunk([flat], obj)
+    singles = []
+    for seed in range(3):
+        sc = flat.with_overrides({"simulation.initial_perturbation": 0.05, "simulation.seed": seed})
+        (s1, _), = evaluate_chunk([sc], Objective(duration=0.2))
+        singles.append(s1)
+    assert len(terms["starts"]) == 3 and len(set(singles)) == 3
+    assert s == pytest.approx(np.mean(singles))

@@ -183,17 +183,28 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
     """Score a list of candidate scenarios as one batched Simulation (runs in a worker)."""
     from .simulation import Simulation
 
-    runs = list(scenarios)
+    k = objective.starts
+    runs, seeds = [], []
+    for sc in scenarios:
+        if k > 1:
+            sc = sc.with_overrides({"simulation.initial_perturbation": objective.start_sigma})
+        runs += [sc] * k
+        seeds += list(range(k)) if k > 1 else [sc["simulation.seed"]]
+    n_on = len(runs)
     if objective.pair:
-        runs += [sc.with_overrides({"stability.enabled": False}) for sc in scenarios]
-    sim = Simulation(runs)
+        runs += [sc.with_overrides({"stability.enabled": False}) for sc in runs]
+        seeds += seeds
+    sim = Simulation(runs, seeds=seeds)
     sim.run(objective.duration)
     out = []
-    for i in range(len(scenarios)):
-        on = walk_terms(sim, i)
-        off = walk_terms(sim, i + len(scenarios)) if objective.pair else None
-        terms = dict(on=on, off=off)
-        out.append((score(objective, on, off), terms))
+    for c in range(len(scenarios)):
+        scores, terms = [], []
+        for j in range(c * k, (c + 1) * k):
+            on = walk_terms(sim, j)
+            off = walk_terms(sim, j + n_on) if objective.pair else None
+            scores.append(score(objective, on, off))
+            terms.append(dict(on=on, off=off))
+        out.append((float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms}))
     return out
 
 

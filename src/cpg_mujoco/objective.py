@@ -18,6 +18,10 @@ candidate also runs with the stability controller off; that run's distance d_off
     - w_off * (max(0, d_off - off_max) + max(0, off_min - d_off)).
 Penalties are scaled by the fraction of T walked so a quick fall cannot buy a good score by
 avoiding them.
+
+With `starts = K` > 1 every candidate walks from K starts, perturbed with `start_sigma` rad
+(seeds 0..K-1, as `cpg-walk starts`), and its score is the mean over them: the search then
+prefers gaits with a basin of attraction over lucky single walks.
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ class Objective:
     off_distance_min: float = 3.0
     off_distance_max: float = 15.0
     off: float = 1.0
+    starts: int = 1
+    start_sigma: float = 0.0
 
     @classmethod
     def from_table(cls, table: dict) -> "Objective":
@@ -53,7 +59,9 @@ class Objective:
         if unknown:
             raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
         obj = cls(**table)
-        for name in known - {"pair"}:
+        if not isinstance(obj.starts, int) or isinstance(obj.starts, bool) or not 1 <= obj.starts <= 1000:
+            raise ValueError(f"objective.starts: {obj.starts!r} is out of range; allowed: an integer in [1, 1000]")
+        for name in known - {"pair", "starts"}:
             v = getattr(obj, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
