@@ -40,8 +40,8 @@ TH = {k: k + 1 for k in range(1, 9)}  # th_k -> theta index
 
 
 @dataclass(frozen=True)
-class BodyGeometry:
-    """Planar segment parameters of eq. 1, read off a compiled model."""
+class SegmentInertia:
+    """Masses and sagittal moments of inertia (about the COMs) of HAT, pelvis, thigh, shank, foot."""
 
     m_h: float
     m_p: float
@@ -53,6 +53,16 @@ class BodyGeometry:
     I_t: float
     I_s: float
     I_f: float
+
+    @property
+    def m(self) -> float:
+        return self.m_h + self.m_p + 2 * (self.m_t + self.m_s + self.m_f)
+
+
+@dataclass(frozen=True)
+class BodyGeometry(SegmentInertia):
+    """Planar segment parameters of eq. 1, read off a compiled model."""
+
     a_p: float  # pelvis COM -> lumbar joint (up)
     b_p: float  # pelvis COM -> hip joints (down)
     l_h2: float  # lumbar joint -> HAT COM
@@ -64,10 +74,6 @@ class BodyGeometry:
     alpha0: float  # angle of ankle->foot COM below the horizontal, foot flat
     heel: tuple[float, float]  # (r, delta): heel = ankle + r d(th_foot + delta)
     toe: tuple[float, float]
-
-    @property
-    def m(self) -> float:
-        return self.m_h + self.m_p + 2 * (self.m_t + self.m_s + self.m_f)
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> "BodyGeometry":
@@ -230,28 +236,14 @@ TYPOS = {
 
 
 @dataclass(frozen=True)
-class PaperBody:
+class PaperBody(SegmentInertia):
     """The appendix's symbols: half lengths l_p, l_t, l_s (COMs at mid-segment), l_h2, l_f1."""
 
-    m_h: float
-    m_p: float
-    m_t: float
-    m_s: float
-    m_f: float
-    I_h: float
-    I_p: float
-    I_t: float
-    I_s: float
-    I_f: float
     l_p: float
     l_t: float
     l_s: float
     l_h2: float
     l_f1: float
-
-    @property
-    def m(self):
-        return self.m_h + self.m_p + 2 * (self.m_t + self.m_s + self.m_f)
 
     def geometry(self) -> BodyGeometry:
         """The same body in BodyGeometry form (points at the foot COM, which the appendix uses
