@@ -5,7 +5,8 @@ import pytest
 from cpg_mujoco import scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-FLAT = ROOT / "scenarios" / "flat_walk.toml"
+FLAT = ROOT / "scenarios" / "taga1991_start.toml"  # fixed values: unit tests must not move with identification
+FLAT_WALK = ROOT / "scenarios" / "flat_walk.toml"
 
 
 @pytest.fixture(scope="session")

@@ -90,12 +90,12 @@ def test_residual_torque_reaches_the_joints():
 def test_episode_ends_on_a_fall_with_zero_discount():
     env = dmc.load("walk", time_limit=5.0)
     env.reset()
+    push = np.array([-50.0, 50.0, 50.0, 50.0, 50.0, 0.0, 0.0, 0.0])  # fold up: trunk back, hips and knees flexed
     for _ in range(500):
-        ts = env.step(np.zeros(8))
+        ts = env.step(push)
         if ts.last():
             break
-    assert ts.last() and ts.discount == 0.0  # the plain start falls within a second
-    assert env.physics.fallen()
+    assert ts.last() and ts.discount == 0.0 and env.physics.fallen()
 
 
 def test_physics_render_headless():

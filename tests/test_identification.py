@@ -16,7 +16,7 @@ from cpg_mujoco.identification import (current_values, load_search, run_search,
 
 SEARCH = f"""
 [search]
-scenario = "{(ROOT / 'scenarios' / 'flat_walk_no_stability.toml').as_posix()}"
+scenario = "{(ROOT / 'scenarios' / 'taga1991_start_no_stability.toml').as_posix()}"
 seed = 3
 generations = 3
 population = 4

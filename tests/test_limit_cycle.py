@@ -62,7 +62,7 @@ def test_cli_analyze_and_figure(tmp_path):
         return r.stdout
 
     cli("run", str(FLAT), "--out", str(tmp_path / "on"), "--duration", "0.3", "--quiet", "--no-figures")
-    cli("run", str(ROOT / "scenarios" / "flat_walk_no_stability.toml"), "--out",
+    cli("run", str(ROOT / "scenarios" / "taga1991_start_no_stability.toml"), "--out",
         str(tmp_path / "off"), "--duration", "0.3", "--quiet", "--no-figures")
     cli("analyze", str(tmp_path / "on"))
     stats = json.loads((tmp_path / "on" / "limit_cycle.json").read_text())

@@ -39,7 +39,7 @@ def test_cli_renders_a_decodable_mp4_of_the_right_size_and_length(tmp_path):
 
 def test_side_by_side_with_and_without_the_controller(tmp_path):
     out = tmp_path / "both.mp4"
-    n = render.render(FLAT, out, compare=ROOT / "scenarios" / "flat_walk_no_stability.toml",
+    n = render.render(FLAT, out, compare=ROOT / "scenarios" / "taga1991_start_no_stability.toml",
                       fps=10, width=96, height=64, duration=0.2)
     meta, frames = _decode(out)
     assert meta["size"] == (192, 64) and len(frames) == n == 2  # t = 0, 0.1 s

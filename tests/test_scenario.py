@@ -13,9 +13,11 @@ def _write(tmp_path, text, name="bad.toml"):
     return p
 
 
-def test_the_two_flat_scenarios_differ_only_in_the_controller_switch(flat):
-    other = scenario.load(ROOT / "scenarios" / "flat_walk_no_stability.toml")
-    a, b = dict(flat.data), dict(other.data)
+@pytest.mark.parametrize("on,off", [("taga1991_start.toml", "taga1991_start_no_stability.toml"),
+                                    ("flat_walk.toml", "flat_walk_no_stability.toml")])
+def test_with_and_without_scenarios_differ_only_in_the_controller_switch(on, off):
+    a = dict(scenario.load(ROOT / "scenarios" / on).data)
+    b = dict(scenario.load(ROOT / "scenarios" / off).data)
     assert a["stability"]["enabled"] and not b["stability"]["enabled"]
     for d in (a, b):
         d["stability"] = {k: v for k, v in d["stability"].items() if k != "enabled"}
