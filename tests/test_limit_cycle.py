@@ -71,3 +71,15 @@ def test_cli_analyze_and_figure(tmp_path):
     assert (tmp_path / "fig.png").read_bytes()[:4] == b"\x89PNG"
     out = cli("starts", str(FLAT), "--n", "2", "--duration", "0.2", "--out", str(tmp_path / "s.json"))
     assert "starts walked" in out and json.loads((tmp_path / "s.json").read_text())[0]["n"] == 2
+
+
+def test_contact_chatter_is_not_a_step():
+    from cpg_mujoco.analysis import strikes
+
+    t = np.arange(0, 3, 0.01)
+    on = (t % 1.0) < 0.6
+    on[(t > 0.12) & (t < 0.14)] = False  # a 20 ms bounce after the first touch-down at t = 1
+    on[(t > 1.12) & (t < 1.14)] = False
+    idx = strikes(on, t)
+    assert t[idx] == pytest.approx([1.0, 2.0])
+    assert len(strikes(on)) == 4  # without time, every rising edge

@@ -19,9 +19,23 @@ def contacts(global_state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.isin(global_state, RIGHT_ON_STATES), np.isin(global_state, LEFT_ON_STATES)
 
 
-def strikes(on: np.ndarray) -> np.ndarray:
-    """Sample indices where a foot contact begins (off -> on)."""
-    return np.flatnonzero(on[1:] & ~on[:-1]) + 1
+MIN_SWING = 0.1  # s: a foot must be off this long before touching again for a new strike
+
+
+def strikes(on: np.ndarray, time: np.ndarray | None = None, min_off: float = MIN_SWING) -> np.ndarray:
+    """Sample indices where a foot contact begins (off -> on) after at least `min_off` seconds off
+    the ground; shorter lifts are contact chatter at touch-down, not steps. Without `time`,
+    every rising edge counts."""
+    edges = np.flatnonzero(on[1:] & ~on[:-1]) + 1
+    if time is None or len(edges) == 0:
+        return edges
+    falls = np.flatnonzero(~on[1:] & on[:-1]) + 1  # off-edges
+    keep = []
+    for e in edges:
+        k = np.searchsorted(falls, e) - 1  # the lift-off that precedes this touch-down
+        if k < 0 or time[e] - time[falls[k]] >= min_off:
+            keep.append(e)
+    return np.array(keep, dtype=np.int64)
 
 
 def paper_angles(qpos: np.ndarray, qvel: np.ndarray, joint_qpos, joint_dof, alpha0: float):
@@ -41,7 +55,7 @@ def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
     duration = float(t[-1]) if len(t) else 0.0
     distance = float(x[-1] - x[0]) if len(t) else 0.0
     right, left = contacts(traj["global_state"])
-    rs = strikes(right)
+    rs = strikes(right, t)
     rs = rs[t[rs] >= skip]
     out = {
         "duration": duration,

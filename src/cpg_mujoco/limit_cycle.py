@@ -28,7 +28,7 @@ MIN_STRIDE = 0.3  # s: a return earlier than this is the same strike seen twice
 def section_states(traj: dict) -> tuple[np.ndarray, np.ndarray]:
     """(times, states) at each right heel strike of a recorded trajectory."""
     right, _ = contacts(traj["global_state"])
-    idx = strikes(right)
+    idx = strikes(right, traj["time"])
     x = np.concatenate([traj["qpos"][:, 1:], traj["qvel"], traj["u"], traj["v"],
                         traj["tau_s"][:, None]], axis=1)
     return traj["time"][idx], x[idx]
