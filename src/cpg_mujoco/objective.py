@@ -9,9 +9,11 @@ A candidate's score (higher is better; the search minimises its negative):
           - w_speed * |v - v_target| * (t_walked / T)
           - w_upright * mean |th1 - th1_ref|  (rad) * (t_walked / T)
           - w_regularity * CV of the stride period * (t_walked / T)
+          - w_stance * |stance fraction - target_stance| * (t_walked / T)
           + w_fall_bonus * (1 if it did not fall)
 
-d is the COG distance walked before a fall (or in T), v its mean speed. Distance counts only up to
+d is the COG distance walked before a fall (or in T), v its mean speed. The stance term tells
+walking (stance ~60% of the stride, Perry & Burnfield 2010) from running (stance < 50%). Distance counts only up to
 `speed_cap` m/s, so a dive or a slide cannot outscore a walk; the time term rewards staying up. With `pair = true` each
 candidate also runs with the stability controller off; that run's distance d_off is pushed into
 [off_distance_min, off_distance_max] (the paper: falls after about 6 m) by
@@ -51,6 +53,8 @@ class Objective:
     off: float = 1.0
     starts: int = 1
     start_sigma: float = 0.0
+    stance: float = 0.0
+    target_stance: float = 0.6
 
     @classmethod
     def from_table(cls, table: dict) -> "Objective":
@@ -85,6 +89,7 @@ def walk_terms(sim, i: int) -> dict:
     return dict(distance=m["distance"], duration=m["duration"], fell=m["fell"] or m["diverged"],
                 diverged=m["diverged"], speed=m["mean_speed"] or 0.0, upright=upright,
                 stride_cv=m["stride_period_cv"] if m["stride_period_cv"] is not None else 1.0,
+                stance=m["stance_fraction"] if m["stance_fraction"] is not None else 0.0,
                 strides=m["strides"])
 
 
@@ -96,7 +101,8 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     s = obj.distance * min(on["distance"], obj.speed_cap * on["duration"])
     s += obj.time * on["duration"]
     s -= frac * (obj.speed * abs(on["speed"] - obj.target_speed) + obj.upright * on["upright"]
-                 + obj.regularity * on["stride_cv"])
+                 + obj.regularity * on["stride_cv"]
+                 + obj.stance * abs(on["stance"] - obj.target_stance))
     if not on["fell"]:
         s += obj.fall_bonus
     if obj.pair and off is not None:
