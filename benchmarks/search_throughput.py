@@ -44,7 +44,9 @@ def _bare(args):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("scenario", nargs="?", default=str(ROOT / "scenarios" / "flat_walk.toml"))
+    # default: the identified gait that walks longest, so candidates run for seconds, not ms
+    p.add_argument("scenario", nargs="?",
+                   default=str(ROOT / "scenarios" / "identified" / "flat_gait_stage2.toml"))
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--candidates", type=int, default=64)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)

@@ -63,7 +63,7 @@ def measure(sc, n: int, steps: int, repeats: int) -> tuple[float, float, float, 
         sim.reset()
         sim.allocate_recording(steps * sim.dt)
         sim.advance(steps)  # once more, recording every step's torques for the replay
-        torque = np.ascontiguousarray(sim.recording.torque[:, :steps].sum(axis=2))
+        torque = np.ascontiguousarray(sim.recording.torque[:, :steps, 3])  # as applied
         sim.reset()
         t = time.perf_counter()
         replay_steps(steps, sim._m_addr, sim._d_addr, sim._lists[3], torque)

@@ -24,7 +24,7 @@ def test_cli_writes_a_complete_bundle(tmp_path):
         assert key in m
     tr = np.load(out / "trajectory.npz")
     for key in ("time", "qpos", "qvel", "u", "v", "y", "global_state", "torque_active",
-                "torque_passive", "torque_stability", "cog", "cog_velocity", "tau_s"):
+                "torque_passive", "torque_stability", "torque_applied", "cog", "cog_velocity", "tau_s"):
         assert key in tr.files
     assert len(tr["time"]) == len(tr["qpos"]) > 10
     for png in ("stick.png", "neurons.png", "phase.png", "tau_s.png"):

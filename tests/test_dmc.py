@@ -84,7 +84,8 @@ def test_residual_torque_reaches_the_joints():
     env.reset()
     env.step(np.array([10.0, 0, 0, 0, 0, 0, 0, 0]))
     st = env.physics.sim.state
-    assert env.physics.data.ctrl[0] == pytest.approx(st.torque[0, :, 0].sum() + 10.0)
+    assert env.physics.data.ctrl[0] == pytest.approx(st.torque[0, 0, 0] + st.torque[0, 1, 0] + 10.0)
+    assert env.physics.data.ctrl[0] == st.torque[0, 3, 0]
 
 
 def test_episode_ends_on_a_fall_with_zero_discount():

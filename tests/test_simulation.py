@@ -42,9 +42,11 @@ def test_record_matches_the_loop_state(flat):
     tr = sim.trajectory()
     every = sim.record_every
     assert np.allclose(np.diff(tr["time"]), every * sim.dt)
-    # torques recorded are what the actuators were given
-    total = tr["torque_active"] + tr["torque_passive"] + tr["torque_stability"]
-    assert np.isfinite(total).all()
+    # the applied torque is the muscle torque within its limit plus the passive torque
+    lim = sim.params.joint[0, 5]
+    muscle = np.clip(tr["torque_active"] + tr["torque_stability"], -lim, lim)
+    assert tr["torque_applied"] == pytest.approx(muscle + tr["torque_passive"])
+    assert np.isfinite(tr["torque_applied"]).all()
     assert tr["qpos"].shape[1] == 10 and tr["u"].shape[1] == 14
 
 

@@ -150,7 +150,7 @@ class State:
     detail: np.ndarray  # (N,) int which fall sensor
     fall_step: np.ndarray  # (N,) int
     gstate: np.ndarray  # (N,) int latest global state
-    torque: np.ndarray  # (N, 3, 7) latest active, passive, braking torque
+    torque: np.ndarray  # (N, 4, 7) latest active, passive, braking and applied (total) torque
     grf: np.ndarray  # (N, 4, 2) latest ground force (x, z) at heel_r, heel_l, toe_r, toe_l
     extra_torque: np.ndarray  # (N, 7) added to the joint torques (dm_control residual action)
     u0_offset: np.ndarray  # (N,) added to the tonic input u0 (dm_control action)
@@ -183,7 +183,7 @@ class Recording:
     def allocate(cls, n: int, samples: int, every: int, nq: int, nv: int) -> "Recording":
         z = lambda *s: np.zeros((n, samples) + s)  # noqa: E731
         return cls(every, np.zeros(n, np.int64), z(nq), z(nv), z(14), z(14),
-                   np.zeros((n, samples), np.int64), z(3, 7), z(4), z(), z(), z(4, 2))
+                   np.zeros((n, samples), np.int64), z(4, 7), z(4), z(), z(), z(4, 2))
 
     def as_tuple(self):
         return tuple(self.__dict__.values())
@@ -266,6 +266,7 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
         lim = joint[i, 5, j]
         muscle = min(max(torque[i, 0, j] + torque[i, 2, j] + extra_torque[i, j], -lim), lim)
         ctrl[j] = muscle + torque[i, 1, j]
+        torque[i, 3, j] = ctrl[j]
     sensory_input(th, dth, heel_x, toe_x, right_on, left_on, fb[i, :9], fb[i, FB_TRUNK_REF],
                   fb[i, FB_FOOT_FLAT], Sfb)
 
@@ -449,7 +450,7 @@ class Simulation:
             detail=np.zeros(n, np.int64),
             fall_step=np.full(n, -1, np.int64),
             gstate=np.full(n, FLIGHT, np.int64),
-            torque=np.zeros((n, 3, 7)),
+            torque=np.zeros((n, 4, 7)),
             grf=np.zeros((n, 4, 2)),
             extra_torque=np.zeros((n, 7)),
             u0_offset=np.zeros(n),
@@ -568,7 +569,7 @@ class Simulation:
             time=t, qpos=R.qpos[i, :k], qvel=R.qvel[i, :k], u=R.u[i, :k], v=R.v[i, :k],
             y=np.maximum(R.u[i, :k], 0.0), global_state=R.gstate[i, :k],
             torque_active=R.torque[i, :k, 0], torque_passive=R.torque[i, :k, 1],
-            torque_stability=R.torque[i, :k, 2], cog=R.cog[i, :k, :2], cog_velocity=R.cog[i, :k, 2:],
+            torque_stability=R.torque[i, :k, 2], torque_applied=R.torque[i, :k, 3], cog=R.cog[i, :k, :2], cog_velocity=R.cog[i, :k, 2:],
             tau_s=R.tau_s[i, :k], v_p=R.v_p[i, :k], ground_force=R.grf[i, :k],
         )
 

@@ -14,6 +14,7 @@ the horizontal when the foot is flat (0.499 rad for this foot; 0.9948 rad in Tag
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,11 +61,38 @@ def foot_flat_angle(model: mujoco.MjModel) -> float:
     return math.atan2(-com[2], com[0])
 
 
-def build_model(scenario: Scenario) -> Body:
-    """Compile models/biped_planar.xml with the scenario's physics, ground and terrain applied."""
+def _model_key(scenario: Scenario) -> tuple:
+    """Everything of a scenario that shapes the compiled MjModel (and nothing else)."""
     path = scenario.resolve(scenario["body.model"])
     if not path.exists():
         raise ScenarioError(f"body.model: {path} does not exist")
+    sim, ground, passive = scenario["simulation"], scenario["ground"], scenario["passive"]
+    return (str(path), path.stat().st_mtime_ns, sim["timestep"], sim["integrator"],
+            repr(sorted(ground.items())), repr(sorted(passive["damping"].items())),
+            passive["knee_stop"], passive["knee_stop_angle"], passive["knee_stop_timeconst"])
+
+
+def build_model(scenario: Scenario) -> Body:
+    """Compile models/biped_planar.xml with the scenario's physics, ground and terrain applied.
+
+    Compiled models are cached by what shapes them (a search builds thousands of candidates that
+    differ only in controller values); each call gets its own copy."""
+    key = _model_key(scenario)
+    body = _COMPILED.get(key)
+    if body is None:
+        if len(_COMPILED) >= 32:
+            _COMPILED.pop(next(iter(_COMPILED)))
+        body = _COMPILED[key] = _compile(scenario)
+    return Body(model=copy.copy(body.model), joint_qpos=body.joint_qpos.copy(),
+                joint_dof=body.joint_dof.copy(), sensor=dict(body.sensor),
+                foot_body=body.foot_body.copy(), foot_flat_angle=body.foot_flat_angle)
+
+
+_COMPILED: dict[tuple, Body] = {}
+
+
+def _compile(scenario: Scenario) -> Body:
+    path = scenario.resolve(scenario["body.model"])
     spec = mujoco.MjSpec.from_file(str(path))
     sim, ground, passive = scenario["simulation"], scenario["ground"], scenario["passive"]
     spec.option.timestep = sim["timestep"]
