@@ -63,6 +63,8 @@ class Objective:
         if unknown:
             raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
         obj = cls(**table)
+        if not isinstance(obj.pair, bool):
+            raise ValueError(f"objective.pair: expected true or false, got {obj.pair!r}")
         if not isinstance(obj.starts, int) or isinstance(obj.starts, bool) or not 1 <= obj.starts <= 1000:
             raise ValueError(f"objective.starts: {obj.starts!r} is out of range; allowed: an integer in [1, 1000]")
         for name in known - {"pair", "starts"}:
