@@ -19,7 +19,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .analysis import contacts, strikes
+from .analysis import MIN_SWING, contacts, strikes
 from .simulation import RUNNING, Simulation
 
 MIN_STRIDE = 0.3  # s: a return earlier than this is the same strike seen twice
@@ -99,12 +99,15 @@ class _Cloner:
         done = np.zeros(n, bool)
         out = np.full((n, len(self.state_of(sim, 0))), np.nan)
         was_on = np.zeros(n, bool)
+        off_since = np.full(n, -10**9)  # step of the last lift-off
         steps = int(max_time / sim.dt)
         guard = int(self.guard / sim.dt)
+        swing = int(MIN_SWING / sim.dt)  # as analysis.strikes: chatter is not a strike
         for k in range(steps):
             sim.advance(1, record=False)
             on = np.isin(sim.state.gstate, (0, 1, 2, 3))
-            hit = on & ~was_on & ~done & (k >= guard)
+            off_since[was_on & ~on] = k
+            hit = on & ~was_on & ~done & (k >= guard) & (k - off_since >= swing)
             for i in np.flatnonzero(hit):
                 out[i] = self.state_of(sim, i)
                 done[i] = True
