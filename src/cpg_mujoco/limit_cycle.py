@@ -11,7 +11,12 @@ state is simulated (as one batch) to its next right heel strike, and the columns
 are the differences of the returns. The return map of a walker with impacts is only piecewise
 smooth and the section is met at step resolution, so eps must stay large against dt-level timing
 noise and small against the cycle; `floquet_multipliers` reports the estimate at the first eps
-and, as a check of its robustness, at the others.
+and, as a check of its robustness, at the others. Known limitation: the section is met at step
+resolution (dt), and that timing noise divided by 2 eps swamps the differences (on a converged
+walk the estimate came out far above 1 while the returns contract by 0.94 per stride); locating
+the crossing by interpolation between steps is the fix still to make.
+`stride_statistics` gives the empirical counterpart, the contraction per stride of the return
+distances.
 """
 
 from __future__ import annotations
@@ -51,6 +56,10 @@ def stride_statistics(traj: dict, last: int = 20) -> dict:
         out["returns_shrink"] = bool(dist[half:].mean() < dist[:half].mean())
         k = np.arange(len(dist))
         out["return_distance_log_slope"] = float(np.polyfit(k, np.log(dist + 1e-12), 1)[0])
+        # Empirical contraction of successive return distances per stride: near a stable limit
+        # cycle they decay like |lambda_max|^k, so exp(slope) estimates the largest multiplier
+        # magnitude without finite differences.
+        out["return_contraction_per_stride"] = float(np.exp(out["return_distance_log_slope"]))
     return out
 
 
