@@ -11,10 +11,13 @@ state is simulated (as one batch) to its next right heel strike, and the columns
 are the differences of the returns. The return map of a walker with impacts is only piecewise
 smooth and the section is met at step resolution, so eps must stay large against dt-level timing
 noise and small against the cycle; `floquet_multipliers` reports the estimate at the first eps
-and, as a check of its robustness, at the others. Known limitation: the section is met at step
-resolution (dt), and that timing noise divided by 2 eps swamps the differences (on a converged
-walk the estimate came out far above 1 while the returns contract by 0.94 per stride); locating
-the crossing by interpolation between steps is the fix still to make.
+and, as a check of its robustness, at the others. The Floquet section is the right heel
+descending through SECTION_HEIGHT, located by interpolation between steps. Known limitation: the
+controller switches its feedback with the contact states of eq. 3 (thresholded forces) at step
+resolution, so the simulated return map is not smooth at small eps; on a walk whose returns
+contract by 0.94 per stride the estimate still came out far above 1 (121 at eps = 1e-2, more at
+smaller eps). A regression of returns on deviations over many perturbed starts is the next method
+to try.
 `stride_statistics` gives the empirical counterpart, the contraction per stride of the return
 distances.
 """
@@ -28,6 +31,7 @@ from .analysis import MIN_SWING, contacts, strikes
 from .simulation import RUNNING, Simulation
 
 MIN_STRIDE = 0.3  # s: a return earlier than this is the same strike seen twice
+SECTION_HEIGHT = 0.02  # m: the Floquet section, right heel descending through this height
 
 
 def section_states(traj: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -103,24 +107,32 @@ class _Cloner:
         mujoco.mj_forward(m, d)
 
     def run_to_strike(self, sim: Simulation, max_time: float = 3.0) -> np.ndarray:
-        """Advance each simulation to its next right heel strike; returns the states there."""
+        """Advance each simulation to its next crossing of the section and return the states there.
+
+        Section: the right heel descending through SECTION_HEIGHT above the ground at the end of a
+        swing, just before heel strike. It is a smooth function of the state, so the crossing is
+        located by linear interpolation between the two steps around it: without that, the
+        step-resolution timing of the event swamps the finite differences."""
         n = sim.n
         done = np.zeros(n, bool)
         out = np.full((n, len(self.state_of(sim, 0))), np.nan)
-        was_on = np.zeros(n, bool)
-        off_since = np.full(n, -10**9)  # step of the last lift-off
+        a = sim.bodies[0].sensor["pos_heel_r"] + 2
+        height = lambda i: sim.datas[i].sensordata[a]  # noqa: E731 (sensors of the last step1)
+        prev_h = np.array([height(i) for i in range(n)])
+        prev_x = np.array([self.state_of(sim, i) for i in range(n)])
         steps = int(max_time / sim.dt)
         guard = int(self.guard / sim.dt)
-        swing = int(MIN_SWING / sim.dt)  # as analysis.strikes: chatter is not a strike
         for k in range(steps):
             sim.advance(1, record=False)
-            on = np.isin(sim.state.gstate, (0, 1, 2, 3))
-            off_since[was_on & ~on] = k
-            hit = on & ~was_on & ~done & (k >= guard) & (k - off_since >= swing)
-            for i in np.flatnonzero(hit):
-                out[i] = self.state_of(sim, i)
-                done[i] = True
-            was_on = on
+            for i in np.flatnonzero(~done & (sim.state.status == RUNNING)):
+                h, x = height(i), self.state_of(sim, i)
+                # sensordata holds the heel height of the state before this step's integration,
+                # i.e. of prev_x's successor: compare consecutive sensed heights
+                if k >= guard and prev_h[i] > SECTION_HEIGHT >= h:
+                    w = (prev_h[i] - SECTION_HEIGHT) / (prev_h[i] - h)
+                    out[i] = prev_x[i] + w * (x - prev_x[i])
+                    done[i] = True
+                prev_h[i], prev_x[i] = h, x
             if done.all() or not (sim.state.status == RUNNING).any():
                 break
         return out
