@@ -83,3 +83,11 @@ def test_contact_chatter_is_not_a_step():
     idx = strikes(on, t)
     assert t[idx] == pytest.approx([1.0, 2.0])
     assert len(strikes(on)) == 4  # without time, every rising edge
+
+
+def test_floquet_regression_on_the_walk():
+    """The least-squares return map of a short walk from a few starts: finite magnitudes."""
+    r = limit_cycle.floquet_regression(load(ROOT / "scenarios" / "flat_walk.toml"), n_starts=2,
+                                       duration=12.0, discard=4.0, components=3)
+    assert r["runs"] == 2 and r["returns"] > 8
+    assert np.isfinite(r["magnitudes"]).all() and r["largest"] == max(r["magnitudes"])

@@ -98,7 +98,7 @@ def _analyze(args) -> int:
     import numpy as np
 
     from .figures import plt
-    from .limit_cycle import floquet_multipliers, stride_statistics
+    from .limit_cycle import floquet_multipliers, floquet_regression, stride_statistics
 
     run = Path(args.run_dir)
     with np.load(run / "trajectory.npz") as z:
@@ -107,8 +107,12 @@ def _analyze(args) -> int:
     stats = stride_statistics(traj, last=args.last)
     metrics = json.loads((run / "metrics.json").read_text())
     if args.floquet and not metrics["fell"] and not metrics["diverged"]:
-        settle = min(args.settle, max(metrics["duration"] - 5.0, 1.0))
-        stats["floquet"] = floquet_multipliers(sc, settle=settle)
+        stats["floquet"] = floquet_regression(sc, n_starts=args.starts,
+                                              duration=metrics["duration"],
+                                              discard=min(10.0, metrics["duration"] / 3))
+        if args.finite_differences:
+            settle = min(args.settle, max(metrics["duration"] - 5.0, 1.0))
+            stats["floquet_finite_differences"] = floquet_multipliers(sc, settle=settle)
     (run / "limit_cycle.json").write_text(json.dumps(stats, indent=1))
     if stats["return_distances"]:
         fig, ax = plt.subplots(figsize=(7, 3.5))
@@ -212,7 +216,10 @@ def main(argv=None) -> int:
     a.add_argument("run_dir")
     a.add_argument("--last", type=int, default=20, help="strides for the period variation")
     a.add_argument("--no-floquet", dest="floquet", action="store_false")
-    a.add_argument("--settle", type=float, default=40.0, help="s before the Floquet fixed point")
+    a.add_argument("--starts", type=int, default=20, help="perturbed starts for the Floquet fit")
+    a.add_argument("--finite-differences", action="store_true",
+                   help="also the central-difference estimate (limit_cycle.py: not smooth yet)")
+    a.add_argument("--settle", type=float, default=40.0, help="s before the finite-difference fixed point")
     a.set_defaults(func=_analyze)
     f = sub.add_parser("figure", help="the paper's Fig. 3/4 layout from two bundles")
     f.add_argument("without", help="bundle without the stability controller")

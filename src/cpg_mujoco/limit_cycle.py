@@ -177,3 +177,44 @@ def floquet_multipliers(scenario, settle: float = 40.0, eps_scales=(1e-3, 1e-2))
     first = result["by_eps"].get(str(eps_scales[0]))
     result["largest"] = float(first[0]) if first else None  # the estimate; other eps: a check
     return result
+
+
+def floquet_regression(scenario, n_starts: int = 20, sigma: float = 0.01, duration: float = 60.0,
+                       discard: float = 10.0, components: int = 8) -> dict:
+    """Largest Floquet multiplier from the return map fitted to data, as gait studies estimate it
+    from measured strides (Hurmuzlu & Basdogan, J. Biomech. Eng. 116:30-36, 1994; Dingwell & Kang,
+    J. Biomech. Eng. 129:586-593, 2007): walk from n perturbed starts, take the states at every
+    right heel strike after `discard` s, the fixed point x* as their mean, and fit
+    (x_{k+1} - x*) = J (x_k - x*) by least squares in the leading principal components of the
+    scaled deviations. Returns |eigenvalues| of J, largest first."""
+    from .simulation import Simulation
+
+    sc = scenario.with_overrides({"simulation.initial_perturbation": sigma})
+    sim = Simulation([sc] * n_starts, seeds=list(range(n_starts)))
+    sim.run(duration)
+    pairs_a, pairs_b, states = [], [], []
+    for i in range(n_starts):
+        if sim.outcome(i).cause is not None:
+            continue
+        t, x = section_states(sim.trajectory(i))
+        x = x[t >= discard]
+        if len(x) >= 3:
+            states.append(x)
+    if not states:
+        return {"error": "no run walked the whole duration", "largest": None}
+    allx = np.concatenate(states)
+    x_star = allx.mean(axis=0)
+    scale = np.maximum(allx.std(axis=0), 1e-12)
+    keep = allx.std(axis=0) > 1e-9 * np.abs(allx).max()
+    Z = [((x - x_star) / scale)[:, keep] for x in states]
+    _, _, Vt = np.linalg.svd(np.concatenate(Z), full_matrices=False)
+    P = Vt[:components].T
+    for z in Z:
+        y = z @ P
+        pairs_a.append(y[:-1])
+        pairs_b.append(y[1:])
+    A, B = np.concatenate(pairs_a), np.concatenate(pairs_b)
+    J = np.linalg.lstsq(A, B, rcond=None)[0].T
+    mags = np.sort(np.abs(np.linalg.eigvals(J)))[::-1]
+    return {"method": "least-squares return map", "runs": len(states), "returns": int(len(A)),
+            "components": components, "largest": float(mags[0]), "magnitudes": mags.tolist()}
