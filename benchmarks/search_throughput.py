@@ -19,10 +19,9 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
 
 from cpg_mujoco import scenario
-from cpg_mujoco.identification import LocalEvaluator, evaluate_chunk
+from cpg_mujoco.identification import LocalEvaluator
 from cpg_mujoco.objective import Objective
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,7 +78,6 @@ def main():
     full_gen = wall * (args.candidates * args.duration) / max(simulated, 1e-9)
     print(f"a generation of {args.candidates} x {args.duration:g} s without falls would take "
           f"about {full_gen:.1f} s (target < 15 s)")
-    np.random.seed(0)
 
 
 if __name__ == "__main__":

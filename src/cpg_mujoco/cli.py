@@ -95,17 +95,13 @@ def _analyze(args) -> int:
     import json
     from pathlib import Path
 
-    import numpy as np
-
     from .figures import plt
     from .limit_cycle import floquet_multipliers, floquet_regression, stride_statistics
+    from .recorder import read_bundle
 
     run = Path(args.run_dir)
-    with np.load(run / "trajectory.npz") as z:
-        traj = {k: z[k] for k in z.files}
-    sc = scenario_mod.from_dict(json.loads((run / "scenario.json").read_text()))
+    sc, traj, metrics = read_bundle(run)
     stats = stride_statistics(traj, last=args.last)
-    metrics = json.loads((run / "metrics.json").read_text())
     if args.floquet and not metrics["fell"] and not metrics["diverged"]:
         stats["floquet"] = floquet_regression(sc, n_starts=args.starts,
                                               duration=metrics["duration"],
@@ -131,21 +127,15 @@ def _analyze(args) -> int:
 
 
 def _figure(args) -> int:
-    import json
     from pathlib import Path
-
-    import numpy as np
 
     from .body import build_model
     from .figures import paper_figure
+    from .recorder import read_bundle
 
     pairs = []
     for d in (args.without, args.with_):
-        d = Path(d)
-        sc = scenario_mod.from_dict(json.loads((d / "scenario.json").read_text()))
-        with np.load(d / "trajectory.npz") as z:
-            traj = {k: z[k] for k in z.files}
-        m = json.loads((d / "metrics.json").read_text())
+        sc, traj, m = read_bundle(d)
         state = "with" if sc["stability.enabled"] else "without"
         title = (f"{state} stability controller ({sc['meta.name']}): "
                  + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]

@@ -141,14 +141,13 @@ class AnalyticRun:
         sim = self.sim
         R = sim.allocate_recording(duration)
         P, S, Rt = sim.params.as_tuple(), sim.state.as_tuple(), R.as_tuple()
-        b = self.body
         Sfb = np.empty(14)
         for _ in range(int(round(duration / sim.dt))):
             q = self.Ainv @ (self.theta - self.c)
             qd = self.Ainv @ self.dtheta
             self._sense(self.theta, self.dtheta)
-            st, which = simulation._control(0, q, qd, self.sens, self.ctrl, self.xfrc, b.joint_qpos.astype(np.int64),
-                                            b.joint_dof.astype(np.int64), sim._sadr, sim._foot_rows, P, S, Sfb)
+            st, which = simulation._control(0, q, qd, self.sens, self.ctrl, self.xfrc, sim._jq,
+                                            sim._jd, sim._sadr, sim._foot_rows, P, S, Sfb)
             if sim.state.step[0] % sim.record_every == 0:
                 simulation._record(0, q, qd, self.sens, sim._sadr, S, Rt)
             if st != RUNNING:

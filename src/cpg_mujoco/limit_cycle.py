@@ -27,7 +27,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .analysis import MIN_SWING, contacts, strikes
+from .analysis import contacts, strikes
 from .simulation import RUNNING, Simulation
 
 MIN_STRIDE = 0.3  # s: a return earlier than this is the same strike seen twice
@@ -126,8 +126,9 @@ class _Cloner:
             sim.advance(1, record=False)
             for i in np.flatnonzero(~done & (sim.state.status == RUNNING)):
                 h, x = height(i), self.state_of(sim, i)
-                # sensordata holds the heel height of the state before this step's integration,
-                # i.e. of prev_x's successor: compare consecutive sensed heights
+                # sensordata comes from this step's mj_step1, i.e. the state before its
+                # integration: the heel height lags x by one step, alike for every perturbed
+                # copy, so the section stays a smooth function of the state
                 if k >= guard and prev_h[i] > SECTION_HEIGHT >= h:
                     w = (prev_h[i] - SECTION_HEIGHT) / (prev_h[i] - h)
                     out[i] = prev_x[i] + w * (x - prev_x[i])

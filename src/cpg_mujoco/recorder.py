@@ -71,6 +71,17 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     return metrics
 
 
+def read_bundle(path: str | Path) -> tuple:
+    """(scenario, trajectory dict, metrics dict) of a bundle written by write_bundle."""
+    from .scenario import from_dict
+
+    path = Path(path)
+    sc = from_dict(json.loads((path / "scenario.json").read_text()))
+    with np.load(path / "trajectory.npz") as z:
+        traj = {k: z[k] for k in z.files}
+    return sc, traj, json.loads((path / "metrics.json").read_text())
+
+
 def _summary(m: dict) -> str:
     if m["diverged"]:
         return f"DIVERGED at {m['fall_time']:.2f} s"

@@ -9,7 +9,6 @@ ffmpeg executable comes from the imageio-ffmpeg package, so no system ffmpeg is 
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from pathlib import Path
@@ -40,10 +39,9 @@ def load_run(source: str | Path, duration: float | None = None, progress: bool =
     """(scenario, body, trajectory) from a bundle folder, or by simulating a scenario file."""
     source = Path(source)
     if source.is_dir():
-        data = json.loads((source / "scenario.json").read_text())
-        sc = scenario_mod.from_dict(data)
-        with np.load(source / "trajectory.npz") as z:
-            traj = {k: z[k] for k in z.files}
+        from .recorder import read_bundle
+
+        sc, traj, _ = read_bundle(source)
         return sc, build_model(sc), traj
     from .simulation import Simulation
 

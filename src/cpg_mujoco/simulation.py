@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Sequence
 
 import llvmlite.binding
@@ -467,6 +467,7 @@ class Simulation:
         self._m_addr = np.array([b.model._address for b in self.bodies], np.uint64)
         self._d_addr = np.array([d._address for d in self.datas], np.uint64)
         self.recording: Recording | None = None
+        self._warning: dict[int, str] = {}  # MuJoCo warnings that stopped a simulation
 
     @property
     def time(self) -> np.ndarray:
@@ -496,7 +497,6 @@ class Simulation:
             if bad:
                 self.state.status[i] = DIVERGED
                 self.state.fall_step[i] = self.state.step[i]
-                self._warning = getattr(self, "_warning", {})
                 self._warning[i] = ", ".join(bad)
 
     def predict_forward(self, i: int, horizon_steps: int) -> float:
@@ -557,7 +557,7 @@ class Simulation:
         if st == FELL_CONTACT:
             detail = FALL_SENSORS[int(self.state.detail[i])].removeprefix("touch_")
         if st == DIVERGED:
-            detail = getattr(self, "_warning", {}).get(i, "non-finite state")
+            detail = self._warning.get(i, "non-finite state")
         return Outcome(st != DIVERGED, CAUSES[st], t, detail)
 
     def trajectory(self, i: int = 0) -> dict:
