@@ -86,8 +86,12 @@
         <body name="shank_r" pos="0 0 -0.4222">
           <joint name="knee_r" type="hinge" axis="0 1 0"/>
           <inertial pos="0 0 -0.19352" mass="3.1609" diaginertia="0.03871 0.03871 0.03871"/>
-          <geom name="shank_r" type="capsule" fromto="0 0 0 0 0 -0.40" size="0.045" material="right"/>
-          <site name="shank_r_touch" type="capsule" fromto="0 0 0 0 0 -0.40" size="0.05"/>
+          <!-- Collision and touch capsules end 0.345 m below the knee, 0.157 m above the sole of a
+               flat foot: a foot sinking 7 cm into Taga's spring-damper ground is not a shank
+               contact; the display capsule spans the whole shank. -->
+          <geom name="shank_r" type="capsule" fromto="0 0 0 0 0 -0.30" size="0.045" rgba="0 0 0 0" group="3"/>
+          <geom name="shank_r_display" class="visual" type="capsule" fromto="0 0 0 0 0 -0.40" size="0.045" material="right"/>
+          <site name="shank_r_touch" type="capsule" fromto="0 0 0 0 0 -0.30" size="0.05"/>
           <body name="foot_r" pos="0 0 -0.434">
             <joint name="ankle_r" type="hinge" axis="0 -1 0"/>
             <inertial pos="0.06233 0 -0.03395" mass="1.0001" diaginertia="0.0044 0.0044 0.0044"/>
@@ -110,8 +114,12 @@
         <body name="shank_l" pos="0 0 -0.4222">
           <joint name="knee_l" type="hinge" axis="0 1 0"/>
           <inertial pos="0 0 -0.19352" mass="3.1609" diaginertia="0.03871 0.03871 0.03871"/>
-          <geom name="shank_l" type="capsule" fromto="0 0 0 0 0 -0.40" size="0.045" material="left"/>
-          <site name="shank_l_touch" type="capsule" fromto="0 0 0 0 0 -0.40" size="0.05"/>
+          <!-- Collision and touch capsules end 0.345 m below the knee, 0.157 m above the sole of a
+               flat foot: a foot sinking 7 cm into Taga's spring-damper ground is not a shank
+               contact; the display capsule spans the whole shank. -->
+          <geom name="shank_l" type="capsule" fromto="0 0 0 0 0 -0.30" size="0.045" rgba="0 0 0 0" group="3"/>
+          <geom name="shank_l_display" class="visual" type="capsule" fromto="0 0 0 0 0 -0.40" size="0.045" material="left"/>
+          <site name="shank_l_touch" type="capsule" fromto="0 0 0 0 0 -0.30" size="0.05"/>
           <body name="foot_l" pos="0 0 -0.434">
             <joint name="ankle_l" type="hinge" axis="0 -1 0"/>
             <inertial pos="0.06233 0 -0.03395" mass="1.0001" diaginertia="0.0044 0.0044 0.0044"/>
