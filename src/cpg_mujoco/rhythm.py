@@ -72,3 +72,81 @@ def pair_period_estimate(tau: float, tau_prime: float, beta: float, a: float) ->
         raise ValueError("parameters outside the oscillating range 1 + tau/tau' < a < 1 + beta")
     omega = math.sqrt(((tau + tau_prime) * beta - tau * a) / (tau * a)) / tau_prime
     return 2 * math.pi / omega
+
+
+@njit(cache=True)
+def _free_run(u, v, w, tau, tau_prime, beta, u0, dt, steps, every, y_out):
+    """Integrate the network without feedback (S = 0); store y every `every` steps."""
+    S = np.zeros(u.shape[0])
+    k = 0
+    for s in range(steps):
+        euler_step(u, v, S, w, tau, tau_prime, beta, u0, dt)
+        if s % every == 0 and k < y_out.shape[0]:
+            for i in range(u.shape[0]):
+                y_out[k, i] = relu(u[i])
+            k += 1
+
+
+# An isolated network "oscillates" when, over the analysis window, some pair's output difference
+# y_flexor - y_extensor swings by more than this (Taga's 1991 network: 2.6-3.7; a network at a
+# fixed point: 0 to numerical noise).
+OSCILLATION_THRESHOLD = 0.1
+
+
+def isolated_behaviour(weights, tau, tau_prime, beta, u0, u_init, v_init, dt=0.0005,
+                       duration=20.0, settle=10.0) -> dict:
+    """The rhythm generator on its own (eq. 2 with S = 0, no body): does it oscillate, and with
+    what period and amplitude? A CPG walker's rhythm should come from the network, with the
+    feedback entraining it (Taga 1991); a network at a fixed point makes a reflex walker.
+
+    Arrays are per neuron (14), as the step loop uses them. Integrated by the loop's forward Euler
+    for `duration` s; the last `duration - settle` s are analysed. Returns
+    oscillates, pair_amplitude (peak-to-peak of y_f - y_e for each of the 7 pairs), amplitude
+    (their maximum), period (s, from the upward zero crossings of the hip pair with the largest
+    swing; None if it does not oscillate) and matsuoka_condition (per pair, 1 + tau/tau' < a <
+    1 + beta, a the pair's mutual inhibition: the condition for a lone pair to oscillate,
+    Matsuoka 1985/2011)."""
+    w = np.ascontiguousarray(weights, float)
+    tau, tau_prime = np.asarray(tau, float), np.asarray(tau_prime, float)
+    beta, u0 = np.asarray(beta, float), np.asarray(u0, float)
+    every = max(1, int(round(0.001 / dt)))
+    steps = int(round(duration / dt))
+    y = np.zeros(((steps - 1) // every + 1, len(tau)))  # one row per stored step
+    _free_run(np.array(u_init, float), np.array(v_init, float), w, tau, tau_prime, beta, u0, dt,
+              steps, every, y)
+    t = (np.arange(len(y)) * every + 1) * dt  # row k holds the state after step k * every
+    y = y[t >= settle]
+    t = t[t >= settle]
+    diff = y[:, 0::2] - y[:, 1::2]
+    p2p = diff.max(axis=0) - diff.min(axis=0)
+    oscillates = bool(np.all(np.isfinite(p2p)) and p2p.max() > OSCILLATION_THRESHOLD)
+    period = None
+    if oscillates:
+        hips = (1, 2)
+        k = hips[int(np.argmax(p2p[list(hips)]))] if p2p[1:3].max() > OSCILLATION_THRESHOLD \
+            else int(np.argmax(p2p))
+        x = diff[:, k] - diff[:, k].mean()
+        up = np.flatnonzero((x[:-1] <= 0) & (x[1:] > 0))
+        if len(up) >= 3:
+            period = float(np.mean(np.diff(t[up])))
+        else:
+            oscillates = False  # a slow drift, not a rhythm within the window
+    condition = []
+    for p in range(len(tau) // 2):
+        a = -w[2 * p, 2 * p + 1]
+        condition.append(bool(1 + tau[2 * p] / tau_prime[2 * p] < a < 1 + beta[2 * p]))
+    return dict(oscillates=oscillates, period=period, amplitude=float(p2p.max()),
+                pair_amplitude=[float(a) for a in p2p], matsuoka_condition=condition)
+
+
+def per_neuron(table: dict, joint_types=("trunk", "hip", "hip", "knee", "knee", "ankle", "ankle")):
+    """A per-joint-type table {trunk, hip, knee, ankle} -> the 14 per-neuron values (pair order)."""
+    return np.repeat(np.array([table[t] for t in joint_types], float), 2)
+
+
+def scenario_behaviour(scenario) -> dict:
+    """isolated_behaviour of a scenario's network (its tonic input u0, initial u and v, time step)."""
+    nr = scenario["neurons"]
+    return isolated_behaviour(nr["weights"], per_neuron(nr["tau"]), per_neuron(nr["tau_prime"]),
+                              np.full(14, nr["beta"]), np.full(14, nr["u0"]), nr["initial_u"],
+                              nr["initial_v"], dt=scenario["simulation.timestep"])
