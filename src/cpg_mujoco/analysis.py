@@ -88,3 +88,35 @@ def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
             double_support_fraction=float((right[sl] & left[sl]).mean()),
         )
     return out
+
+
+def stability_activity(traj: dict, scenario, skip: float = 10.0) -> dict:
+    """How the stability controller acts after `skip` seconds (eq. 4 and 5):
+    - tau_s range, the fraction of time it sits at a clip (0 or stability.tau_s_max);
+    - how often eq. 5 changes it (changes per second, over the control instants);
+    - the fraction of time the brake is on (eq. 4), and of that time the fraction in which the
+      ankle's muscle ceiling (torques.limit.ankle) clips the braking torque it should deliver."""
+    t = traj["time"]
+    steady = t >= skip
+    out = dict(skip=skip, tau_s_min=None, tau_s_max=None, at_clip_fraction=None,
+               changes_per_second=None, brake_on_fraction=None, brake_clipped_fraction=None)
+    if steady.sum() < 2 or not scenario["stability.enabled"]:
+        return out
+    tau_s = traj["tau_s"][steady]
+    tmax = scenario["stability.tau_s_max"]
+    at_clip = (tau_s <= 1e-9) | (tau_s >= tmax * (1 - 1e-9))
+    span = t[steady][-1] - t[steady][0]
+    brake = traj["torque_stability"][steady][:, 5:7]
+    on = np.any(brake != 0.0, axis=1)
+    # Delivered: the muscle torque (active + braking, clipped at the ceiling) minus the active part.
+    lim = scenario["torques.limit.ankle"]
+    active = traj["torque_active"][steady][:, 5:7]
+    delivered = np.clip(active + brake, -lim, lim) - active
+    clipped = np.any((brake != 0.0) & (np.abs(delivered - brake) > 1e-6 * np.maximum(1, np.abs(brake))),
+                     axis=1)
+    out.update(tau_s_min=float(tau_s.min()), tau_s_max=float(tau_s.max()),
+               at_clip_fraction=float(at_clip.mean()),
+               changes_per_second=float(np.count_nonzero(np.diff(tau_s)) / span) if span > 0 else 0.0,
+               brake_on_fraction=float(on.mean()),
+               brake_clipped_fraction=float(clipped[on].mean()) if on.any() else 0.0)
+    return out
