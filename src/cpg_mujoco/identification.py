@@ -32,6 +32,9 @@ import numpy as np
 
 from . import scenario as scenario_mod
 from .objective import Objective, score, walk_terms
+from .rhythm import scenario_behaviour
+
+REJECTED = -1e3  # score of a candidate that breaks the model's meaning (objective.require_oscillation)
 
 _INDEX = re.compile(r"\[(\*|\d+)\]")
 
@@ -179,12 +182,28 @@ def load_search(path: str | Path) -> SearchConfig:
 # --- evaluation ---------------------------------------------------------------------------------
 
 def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, dict]]:
-    """Score a list of candidate scenarios as one batched Simulation (runs in a worker)."""
+    """Score a list of candidate scenarios as one batched Simulation (runs in a worker).
+
+    With objective.require_oscillation, a candidate whose isolated rhythm generator does not
+    oscillate is rejected before it is simulated."""
     from .simulation import Simulation
 
+    out: list = [None] * len(scenarios)
+    kept = []
+    for c, sc in enumerate(scenarios):
+        if objective.require_oscillation:
+            net = scenario_behaviour(sc)
+            if not net["oscillates"]:
+                out[c] = (REJECTED, {"rejected": "isolated rhythm generator does not oscillate",
+                                     "network": net})
+                continue
+        kept.append(c)
+    if not kept:
+        return out
     k = objective.starts
     runs, seeds = [], []
-    for sc in scenarios:
+    for c in kept:
+        sc = scenarios[c]
         if k > 1:
             sc = sc.with_overrides({"simulation.initial_perturbation": objective.start_sigma})
         runs += [sc] * k
@@ -195,15 +214,14 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
         seeds += seeds
     sim = Simulation(runs, seeds=seeds)
     sim.run(objective.duration)
-    out = []
-    for c in range(len(scenarios)):
+    for n, c in enumerate(kept):
         scores, terms = [], []
-        for j in range(c * k, (c + 1) * k):
-            on = walk_terms(sim, j)
-            off = walk_terms(sim, j + n_on) if objective.pair else None
+        for j in range(n * k, (n + 1) * k):
+            on = walk_terms(sim, j, objective)
+            off = walk_terms(sim, j + n_on, objective) if objective.pair else None
             scores.append(score(objective, on, off))
             terms.append(dict(on=on, off=off))
-        out.append((float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms}))
+        out[c] = (float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms})
     return out
 
 

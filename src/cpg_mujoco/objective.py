@@ -24,6 +24,20 @@ avoiding them.
 With `starts = K` > 1 every candidate walks from K starts, perturbed with `start_sigma` rad
 (seeds 0..K-1, as `cpg-walk starts`), and its score is the mean over them: the search then
 prefers gaits with a basin of attraction over lucky single walks.
+
+The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
+with blocks that no longer do their job):
+    - w_scorecard * P      P = sum over the gait scorecard's features (cpg_mujoco.scorecard) of
+                           the excess outside the human range in units of its scale, each capped
+                           at `feature_cap`; an unmeasured feature (a fall before enough strides)
+                           counts feature_cap, so falling is never cheaper than walking badly
+    - w_effort * min(E / effort_reference, 10)   E = squared muscle torques integrated per metre
+    - w_tau_s * (fraction of time tau_s sits at 0 or tau_s_max
+                 + fraction of braking time the ankle's ceiling clips the brake), after
+                 `tau_s_skip` s (eq. 5 must act; unmeasured: 2)
+With `require_oscillation = true` a candidate whose isolated rhythm generator (no feedback, no
+body: cpg_mujoco.rhythm.isolated_behaviour) does not oscillate is rejected (score -1e3): the
+walker's rhythm must come from its CPG, not from reflexes alone.
 """
 
 from __future__ import annotations
@@ -33,7 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analysis import gait_metrics, paper_angles
+from . import scorecard as scorecard_mod
+from .analysis import gait_metrics, paper_angles, stability_activity
 
 
 @dataclass(frozen=True)
@@ -55,6 +70,14 @@ class Objective:
     start_sigma: float = 0.0
     stance: float = 0.0
     target_stance: float = 0.6
+    scorecard: float = 0.0
+    feature_cap: float = 3.0
+    scorecard_skip: float = 5.0
+    effort: float = 0.0
+    effort_reference: float = 1.0e4
+    tau_s: float = 0.0
+    tau_s_skip: float = 10.0
+    require_oscillation: bool = False
 
     @classmethod
     def from_table(cls, table: dict) -> "Objective":
@@ -63,21 +86,25 @@ class Objective:
         if unknown:
             raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
         obj = cls(**table)
-        if not isinstance(obj.pair, bool):
-            raise ValueError(f"objective.pair: expected true or false, got {obj.pair!r}")
+        for flag in ("pair", "require_oscillation"):
+            if not isinstance(getattr(obj, flag), bool):
+                raise ValueError(f"objective.{flag}: expected true or false, got {getattr(obj, flag)!r}")
         if not isinstance(obj.starts, int) or isinstance(obj.starts, bool) or not 1 <= obj.starts <= 1000:
             raise ValueError(f"objective.starts: {obj.starts!r} is out of range; allowed: an integer in [1, 1000]")
-        for name in known - {"pair", "starts"}:
+        for name in known - {"pair", "starts", "require_oscillation"}:
             v = getattr(obj, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
         if obj.duration <= 0:
             raise ValueError("objective.duration: must be > 0 s")
+        if obj.effort_reference <= 0:
+            raise ValueError("objective.effort_reference: must be > 0")
         return obj
 
 
-def walk_terms(sim, i: int) -> dict:
-    """Raw terms of one simulated candidate."""
+def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
+    """Raw terms of one simulated candidate (with the scorecard, effort and tau_s terms when the
+    objective weighs them)."""
     traj = sim.trajectory(i)
     out = sim.outcome(i)
     m = gait_metrics(traj, out, skip=2.0)
@@ -88,11 +115,22 @@ def walk_terms(sim, i: int) -> dict:
         upright = float(np.mean(np.abs(th[:, 0] - sc["feedback.trunk_reference"] * math.pi)))
     else:
         upright = math.pi
-    return dict(distance=m["distance"], duration=m["duration"], fell=m["fell"] or m["diverged"],
-                diverged=m["diverged"], speed=m["mean_speed"] or 0.0, upright=upright,
-                stride_cv=m["stride_period_cv"] if m["stride_period_cv"] is not None else 1.0,
-                stance=m["stance_fraction"] if m["stance_fraction"] is not None else 0.0,
-                strides=m["strides"])
+    terms = dict(distance=m["distance"], duration=m["duration"], fell=m["fell"] or m["diverged"],
+                 diverged=m["diverged"], speed=m["mean_speed"] or 0.0, upright=upright,
+                 stride_cv=m["stride_period_cv"] if m["stride_period_cv"] is not None else 1.0,
+                 stance=m["stance_fraction"] if m["stance_fraction"] is not None else 0.0,
+                 strides=m["strides"])
+    if obj is not None and obj.scorecard > 0:
+        card = scorecard_mod.evaluate(traj, body, sc, obj.scorecard_skip)
+        terms["scorecard"] = scorecard_mod.penalty(card, cap=obj.feature_cap)
+        terms["scorecard_failed"] = [f for f, r in card["features"].items() if r["passed"] is not True]
+    if obj is not None and obj.effort > 0:
+        terms["effort"] = scorecard_mod.effort(traj, obj.scorecard_skip)
+    if obj is not None and obj.tau_s > 0:
+        act = stability_activity(traj, sc, obj.tau_s_skip)
+        terms["tau_s_clip"] = (None if act["at_clip_fraction"] is None
+                               else act["at_clip_fraction"] + act["brake_clipped_fraction"])
+    return terms
 
 
 def score(obj: Objective, on: dict, off: dict | None = None) -> float:
@@ -107,6 +145,14 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
                  + obj.stance * abs(on["stance"] - obj.target_stance))
     if not on["fell"]:
         s += obj.fall_bonus
+    if obj.scorecard > 0:
+        s -= obj.scorecard * on["scorecard"]
+    if obj.effort > 0:
+        e = on["effort"]
+        s -= obj.effort * (10.0 if e is None else min(e / obj.effort_reference, 10.0))
+    if obj.tau_s > 0:
+        c = on["tau_s_clip"]
+        s -= obj.tau_s * (2.0 if c is None else c)
     if obj.pair and off is not None:
         d = off["distance"]
         s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d))
