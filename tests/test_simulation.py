@@ -97,12 +97,21 @@ def test_tau_s_adapts_by_eq5_at_control_instants(flat):
 
 
 def test_fall_is_detected_with_time_and_cause(flat):
-    sc = flat.with_overrides({"initial.pelvis_pitch": 60.0, "initial.velocity_x": 0.0})
+    sc = flat.with_overrides({"initial.pelvis_pitch": 45.0, "initial.velocity_x": 0.0})
     sim = _run(sc, 3.0)
     out = sim.outcome()
     assert out.fell and out.time is not None and 0 < out.time < 3.0
     assert out.cause in simulation.CAUSES.values()
     assert len(sim.trajectory()["time"]) < int(3.0 / (sim.dt * sim.record_every))
+
+
+def test_a_trunk_tilted_beyond_fall_trunk_tilt_is_a_fall(flat):
+    # HAT at pitch 55 + lumbar 9 = 64 deg from vertical: beyond 60 deg, a fall at once; at a
+    # 70 deg limit the same start is not one.
+    sc = flat.with_overrides({"initial.pelvis_pitch": 55.0, "initial.velocity_x": 0.0})
+    out = _run(sc, 0.01).outcome()
+    assert out.fell and out.cause == "HAT tilted beyond fall.trunk_tilt" and out.time == 0.0
+    assert _run(sc.with_overrides({"fall.trunk_tilt": 70.0}), 0.01).outcome().cause is None
 
 
 def test_divergence_is_reported_not_returned_as_data(flat):

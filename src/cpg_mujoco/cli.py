@@ -123,7 +123,40 @@ def _analyze(args) -> int:
     print(f"{stats['strides']} strides; period variation over the last {args.last}: "
           f"{stats['period_variation']}; returns shrink: {stats['returns_shrink']}; "
           f"largest Floquet multiplier: {fl}")
+    _report_gait(sc, traj, metrics, run)
     return 0
+
+
+def _report_gait(sc, traj, metrics, run) -> None:
+    """Print the rhythm generator, the stability controller's activity and the gait scorecard
+    (recomputed from the trajectory, so older bundles get them too); write scorecard.png."""
+    from .body import build_model
+    from .recorder import run_metrics
+    from .scorecard import figure, format_table
+    from .simulation import Outcome
+
+    body = build_model(sc)
+    outcome = Outcome(metrics["fell"], metrics["fall_cause"], metrics["fall_time"],
+                      metrics["fall_detail"])
+    m = run_metrics(sc, body, traj, outcome)
+    net = m["rhythm_generator"]
+    ratio = net["walking_to_intrinsic_period"]
+    print(f"rhythm generator alone (no feedback, no body): "
+          + (f"oscillates, period {net['period']:.3f} s, amplitude {net['amplitude']:.2f}"
+             if net["oscillates"] else f"does NOT oscillate (amplitude {net['amplitude']:.3g})")
+          + (f"; walking / intrinsic period {ratio:.2f}" if ratio else ""))
+    sp = m["stride_period_steady"]
+    print(f"stride period: whole run {m['stride_period']}, steady (after {m['steady_after']:g} s) "
+          f"{sp}")
+    act = m["stability_activity"]
+    if act["tau_s_min"] is not None:
+        print(f"stability controller after {act['skip']:g} s: tau_s {act['tau_s_min']:.2f}.."
+              f"{act['tau_s_max']:.2f} N m, at a clip {100 * act['at_clip_fraction']:.0f}% of the "
+              f"time, eq. 5 changes it {act['changes_per_second']:.1f} times/s, brake on "
+              f"{100 * act['brake_on_fraction']:.0f}%, clipped by the ankle ceiling "
+              f"{100 * act['brake_clipped_fraction']:.0f}% of that")
+    print(format_table(m["scorecard"]))
+    figure(traj, body, sc, run / "scorecard.png", m["scorecard"]["skip"], card=m["scorecard"])
 
 
 def _figure(args) -> int:

@@ -14,12 +14,16 @@ import mujoco
 import numpy as np
 
 from . import __version__
-from .analysis import gait_metrics
+from . import scorecard
+from .analysis import gait_metrics, stability_activity
+from .rhythm import scenario_behaviour
 from .figures import write_panels
 from .simulation import Simulation
 
 BUNDLE_FILES = ("metrics.json", "trajectory.npz", "scenario.json", "stick.png", "neurons.png",
-                "phase.png", "tau_s.png")
+                "phase.png", "tau_s.png", "scorecard.png")
+STEADY_AFTER = 10.0  # s: strides from here on are the steady state (after the start transient)
+SCORECARD_SKIP = 5.0  # s: the scorecard's start transient (cpg_mujoco.scorecard)
 
 
 class BundleExistsError(FileExistsError):
@@ -36,7 +40,7 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     sc, body = sim.scenarios[index], sim.bodies[index]
     traj = sim.trajectory(index)
     outcome = sim.outcome(index)
-    metrics = gait_metrics(traj, outcome)
+    metrics = run_metrics(sc, body, traj, outcome)
     metrics.update(
         scenario=sc["meta.name"],
         scenario_file=str(sc.path) if sc.path else None,
@@ -56,6 +60,8 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         if figures:
             title = f"{sc['meta.name']}: {_summary(metrics)}"
             write_panels(body, traj, tmp, title)
+            scorecard.figure(traj, body, sc, tmp / "scorecard.png", SCORECARD_SKIP,
+                             card=metrics["scorecard"])
         # metrics.json last: its presence marks a complete bundle even inside the temp folder.
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1))
         if out.exists():
@@ -68,6 +74,29 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    return metrics
+
+
+def run_metrics(sc, body, traj: dict, outcome) -> dict:
+    """metrics.json's content: the gait metrics of the whole run, the steady-state stride period
+    (strides after STEADY_AFTER s), the isolated rhythm generator and the ratio of the walking
+    period to its intrinsic period, the gait scorecard and the stability controller's activity."""
+    metrics = gait_metrics(traj, outcome)
+    steady = gait_metrics(traj, outcome, skip=STEADY_AFTER)
+    metrics.update(
+        steady_after=STEADY_AFTER,
+        stride_period_steady=steady["stride_period"],
+        stride_period_steady_cv=steady["stride_period_cv"],
+        strides_steady=steady["strides"],
+    )
+    net = scenario_behaviour(sc)
+    period = steady["stride_period"] or metrics["stride_period"]
+    net["walking_to_intrinsic_period"] = (period / net["period"]
+                                          if period and net["period"] else None)
+    metrics["rhythm_generator"] = net
+    metrics["scorecard"] = scorecard.evaluate(traj, body, sc, SCORECARD_SKIP)
+    metrics["effort"] = scorecard.effort(traj, SCORECARD_SKIP)
+    metrics["stability_activity"] = stability_activity(traj, sc, STEADY_AFTER)
     return metrics
 
 

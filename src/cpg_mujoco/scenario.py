@@ -129,7 +129,7 @@ SCHEMA: dict[str, Any] = {
         "velocity_x": _f(-5.0, 5.0, "m/s"),
         "clearance": _f(-0.2, 0.5, "m"),
     },
-    "fall": {"pelvis_height": _f(0.0, 2.0, "m")},
+    "fall": {"pelvis_height": _f(0.0, 2.0, "m"), "trunk_tilt": _f(1.0, 180.0, "deg")},
 }
 
 

@@ -298,14 +298,14 @@ def figure(traj: dict, body: Body, scenario, out: Path, skip: float = 5.0, card:
         rows.append([r["label"][:34], v, f"[{r['range'][0]:g}, {r['range'][1]:g}]",
                      {True: "yes", False: "NO", None: "-"}[r["passed"]]])
     table = ax.table(cellText=rows, colLabels=["feature", "value", "range", "pass"], loc="center",
-                     colWidths=[0.62, 0.14, 0.2, 0.1], fontsize=6.5)
+                     colWidths=[0.62, 0.14, 0.2, 0.1], cellLoc="left")
     table.auto_set_font_size(False)
     table.set_fontsize(6.5)
     table.scale(1.0, 1.05)
     for (r, c), cell in table.get_celld().items():
         if r > 0 and c == 3 and rows[r - 1][3] == "NO":
             cell.set_facecolor("#f4c7c3")
-    ax.set_title(f"scorecard: {card['passed']} pass, {card['failed']} fail", fontsize=10)
+    ax.set_title(f"scorecard: {card['passed']} pass, {card['failed']} fail", fontsize=10, pad=18)
     fig.suptitle(f"{scenario['meta.name']}: gait against human norms (after {skip:g} s)")
     fig.tight_layout()
     fig.savefig(out, dpi=110)

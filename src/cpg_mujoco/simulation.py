@@ -50,10 +50,10 @@ _mj_step2 = types.ExternalFunction("mj_step2", types.void(types.uint64, types.ui
 # Offsets into Body.sensor_addresses.
 _POS, _VEL, _FOOT_COM, _COG, _COG_VEL, _TOUCH, _FALL = 0, 4, 8, 10, 11, 12, 16
 
-RUNNING, FELL_LOW, FELL_CONTACT, DIVERGED = 0, 1, 2, 3
+RUNNING, FELL_LOW, FELL_CONTACT, DIVERGED, FELL_TILT = 0, 1, 2, 3, 4
 CAUSES = {RUNNING: None, FELL_LOW: "pelvis below fall.pelvis_height",
           FELL_CONTACT: "ground contact by a segment other than the feet",
-          DIVERGED: "diverged"}
+          DIVERGED: "diverged", FELL_TILT: "HAT tilted beyond fall.trunk_tilt"}
 
 # Columns of the packed parameter rows.
 FB_TRUNK_REF, FB_FOOT_FLAT = 9, 10
@@ -76,11 +76,11 @@ class Params:
     V: np.ndarray  # (N, 6)
     stab: np.ndarray  # (N, 9) see ST_*
     ground: np.ndarray  # (N, 9) see GR_*
-    fall_height: np.ndarray  # (N,)
+    fall: np.ndarray  # (N, 2): pelvis height (m), HAT tilt from vertical (rad)
 
     def as_tuple(self):
         return (self.weights, self.tau, self.tau_prime, self.beta, self.u0, self.feedback,
-                self.joint, self.V, self.stab, self.ground, self.fall_height)
+                self.joint, self.V, self.stab, self.ground, self.fall)
 
 
 def _per_neuron(table: dict) -> np.ndarray:
@@ -126,7 +126,7 @@ def pack(scenarios: Sequence[Scenario], bodies: Sequence[Body]) -> Params:
                 float(gr["terrain"] == "stairs"), gr["stairs"]["rise"], gr["stairs"]["tread"],
                 float(gr["stairs"]["count"]), gr["stairs"]["start_x"],
             ]),
-            fall_height=sc["fall.pelvis_height"],
+            fall=np.array([sc["fall.pelvis_height"], math.radians(sc["fall.trunk_tilt"])]),
         ))
     return Params(**{k: np.ascontiguousarray(np.stack([r[k] for r in rows]))
                      for k in rows[0]})
@@ -195,7 +195,7 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
     ground forces, global state, joint torques into ctrl, feedback S1..S14 into Sfb.
 
     Returns (status, detail) of the fall and divergence checks."""
-    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall_height = P
+    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall = P
     (u, v, tau_s, anchor, ring, ring_info, mean_prev, v_p, cog_sum, step, status, detail,
      fall_step, gstate, torque, grf, extra_torque, u0_offset) = S
     th = np.empty(8)
@@ -283,8 +283,10 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
     pelvis_h = qpos[1] - environment.surface_height(qpos[0], gr[i, GR_TERRAIN], gr[i, GR_START],
                                                     gr[i, GR_RISE], gr[i, GR_TREAD],
                                                     gr[i, GR_COUNT])
-    if pelvis_h < fall_height[i]:
+    if pelvis_h < fall[i, 0]:
         return FELL_LOW, 0
+    if abs(th[0] - 1.5707963267948966) > fall[i, 1]:
+        return FELL_TILT, 0
     for k in range(len(FALL_SENSORS)):
         if sens[sadr[_FALL + k]] > 0.0:
             return FELL_CONTACT, k
@@ -295,7 +297,7 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
 def _update(i, Sfb, cog_vx, P, S, dt):
     """Advance the controller state of simulation i by one step: neurons (eq. 2) and the
     stability adaptation (eq. 5) with the "extrapolate" prediction."""
-    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall_height = P
+    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall = P
     (u, v, tau_s, anchor, ring, ring_info, mean_prev, v_p, cog_sum, step, status, detail,
      fall_step, gstate, torque, grf, extra_torque, u0_offset) = S
     # --- neurons: one Euler step of eq. 2 with the feedback S1..S14 ------------------------------
