@@ -68,3 +68,35 @@ def test_full_network_alternates_without_feedback(flat):
         assert np.corrcoef(f, e)[0, 1] < -0.3, f"pair {k} does not alternate"
     # the two hips are in antiphase: right flexor with left extensor
     assert np.corrcoef(y[:, 2], y[:, 5])[0, 1] > 0.3
+
+
+def test_isolated_network_of_taga_values_oscillates(flat):
+    from cpg_mujoco.rhythm import scenario_behaviour
+
+    net = scenario_behaviour(flat)
+    assert net["oscillates"] and all(net["matsuoka_condition"])
+    assert 0.3 < net["period"] < 5.0 and net["amplitude"] > 1.0
+
+
+def test_isolated_network_below_matsuoka_condition_is_a_fixed_point(flat):
+    # beta = 0.034 (the first identified gait): a = 2 > 1 + beta, no pair can oscillate.
+    from cpg_mujoco.rhythm import scenario_behaviour
+
+    net = scenario_behaviour(flat.with_overrides({"neurons.beta": 0.034}))
+    assert not net["oscillates"] and net["period"] is None
+    assert not any(net["matsuoka_condition"]) and net["amplitude"] < 1e-3
+
+
+def test_isolated_period_is_the_lone_pair_period():
+    # A network of uncoupled pairs: isolated_behaviour's period is each pair's own period.
+    from cpg_mujoco.rhythm import isolated_behaviour
+
+    tau, tau_prime, beta, a = 0.05, 0.6, 2.5, 2.0
+    w = np.zeros((14, 14))
+    for p in range(7):
+        w[2 * p, 2 * p + 1] = w[2 * p + 1, 2 * p] = -a
+    u0 = np.full(14, 5.5)
+    net = isolated_behaviour(w, np.full(14, tau), np.full(14, tau_prime), np.full(14, beta), u0,
+                             np.tile([0.1, 0.0], 7), np.zeros(14), dt=1e-4)
+    period, _ = _pair_period(tau, tau_prime, beta, a)
+    assert net["oscillates"] and abs(net["period"] - period) / period < 0.01
