@@ -4,7 +4,7 @@
 - "spring_damper": Taga's ground at the heel and toe points. While a point is below the surface,
       F_x = -k_g (x - x0) - b_g x',   F_z = -k_g (z - h) - b_g min(z', 0),   F_z >= 0
   with x0 the touch-down point (the horizontal spring is anchored there until the point leaves
-  the ground) and the vertical damper acting only while the point moves down (MODEL.md section 7).
+  the ground) and the vertical damper acting only while the point moves down (docs/model.md, Ground models).
   MuJoCo's foot collisions are switched off; the forces enter through xfrc_applied.
 
 Stairs: `count` steps of height `rise` and depth `tread`, the first riser at `start_x`, then a

@@ -3,7 +3,7 @@
     tau_i  u_i' = -u_i - beta f(v_i) + sum_j w_ij f(u_j) + u0 + S_i
     tau'_i v_i' = -v_i + f(u_i),            f(x) = max(0, x)
 
-Pair order (MODEL.md section 3): trunk (neurons 1-2), right hip (3-4), left hip (5-6), right knee
+Pair order (docs/model.md, Flexor and extensor): trunk (neurons 1-2), right hip (3-4), left hip (5-6), right knee
 (7-8), left knee (9-10), right ankle (11-12), left ankle (13-14). In each pair the odd neuron is
 the flexor and the even one the extensor (docs/model.md derives every feedback sign from this).
 The state is integrated by forward Euler with the physics time step, in step with MuJoCo.

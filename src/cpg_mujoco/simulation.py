@@ -10,7 +10,7 @@ Each physics step of each of N simulations:
 and at each control instant the braking magnitude tau_s adapts (eq. 5).
 
 The whole step loop is compiled with numba and calls MuJoCo's C API (mj_step1, mj_step2) directly,
-so no Python runs per step: a Python controller costs ~10x mj_step (DEVELOPERS' brief), this one
+so no Python runs per step: a Python controller costs ~10x mj_step (docs/model.md, Performance), this one
 a fraction of it (benchmarks/step_cost.py). The loop runs over a batch of N simulations, each with
 its own MjModel (parameters may differ) and MjData; N = 1 is a single run. Parameters are packed
 per simulation into arrays by `pack`; nothing in the loop is a model number.

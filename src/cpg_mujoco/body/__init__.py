@@ -7,7 +7,7 @@ MuJoCo coordinates: qpos = [x, z, pitch, lumbar, hip_r, knee_r, ankle_r, hip_l, 
 seen with x to the right and z up):
     phi_pelvis = pitch, phi_HAT = pitch + lumbar,
     phi_thigh = pitch - hip, phi_shank = phi_thigh + knee, phi_foot = phi_shank - ankle,
-and the paper's angles (MODEL.md section 2) are th = phi + pi/2 for HAT, pelvis, thighs and
+and the paper's angles (docs/model.md, Coordinates and signs) are th = phi + pi/2 for HAT, pelvis, thighs and
 shanks and th = phi + alpha0 for the feet, alpha0 the angle of the ankle-to-foot-COM line below
 the horizontal when the foot is flat (0.499 rad for this foot; 0.9948 rad in Taga's foot).
 """
@@ -112,7 +112,7 @@ def _compile(scenario: Scenario) -> Body:
             jt = JOINT_TYPES[JOINT_TYPE_OF[JOINTS.index(j.name)]]
             j.damping = [passive["damping"][jt], 0.0, 0.0]  # linear term; no polynomial
             if jt == "knee" and passive["knee_stop"]:
-                # Stiff knee hyperextension stop (MODEL.md section 7): a one-sided joint limit.
+                # Stiff knee hyperextension stop (docs/model.md, Passive torques): a one-sided joint limit.
                 j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
                 j.range = [math.radians(passive["knee_stop_angle"]), math.pi]
                 j.solref_limit = [passive["knee_stop_timeconst"], 1.0]
