@@ -97,7 +97,7 @@ def test_penalty_zero_inside_capped_outside_and_cap_when_unmeasured(body, flat):
     assert scorecard.penalty(card) == 0.0
     scale = scorecard.norms()["features"]["cadence"]["scale"]
     card["features"]["cadence"]["value"] = 130.0 + 2 * scale
-    assert scorecard.penalty(card) == pytest.approx(2.0)
+    assert scorecard.penalty(card) == pytest.approx(math.log(3.0))
     card["features"]["cadence"]["value"] = 1e6
     assert scorecard.penalty(card, cap=3.0) == pytest.approx(3.0)
     short = {k: v[: int(1.0 / DT)] for k, v in _gait(body).items()}  # a 1 s "walk"

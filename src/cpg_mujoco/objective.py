@@ -28,9 +28,10 @@ prefers gaits with a basin of attraction over lucky single walks.
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
     - w_scorecard * P      P = sum over the gait scorecard's features (cpg_mujoco.scorecard) of
-                           the excess outside the human range in units of its scale, each capped
-                           at `feature_cap`; an unmeasured feature (a fall before enough strides)
-                           counts feature_cap, so falling is never cheaper than walking badly
+                           log(1 + the excess outside the human range in units of its scale),
+                           each capped at `feature_cap`; an unmeasured feature (a fall before
+                           enough strides) counts feature_cap, so falling is never cheaper than
+                           walking badly
     - w_effort * min(E / effort_reference, 10)   E = squared muscle torques integrated per metre
     - w_tau_s * (fraction of time tau_s sits at 0 or tau_s_max
                  + fraction of braking time the ankle's ceiling clips the brake), after

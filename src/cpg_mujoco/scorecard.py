@@ -24,8 +24,8 @@ Definitions (anatomical angles, flexion / dorsiflexion positive):
 Per-stride values are averaged over the strides.
 
 `penalty(card)` is the objective's measure of the distance from human walking: for each feature
-the excess outside its range in units of the feature's `scale`, capped; a feature that cannot be
-measured (too few strides) counts the cap.
+log(1 + the excess outside its range in units of the feature's `scale`), capped; a feature that
+cannot be measured (too few strides) counts the cap.
 """
 
 from __future__ import annotations
@@ -196,8 +196,10 @@ def evaluate(traj: dict, body: Body, scenario, skip: float = 5.0) -> dict:
 
 
 def penalty(card: dict, cap: float = 3.0) -> float:
-    """Sum over features of the excess outside the range in units of the feature's scale, each
-    capped at `cap`; an unmeasured feature counts `cap`."""
+    """Sum over features of log(1 + e), e the excess outside the range in units of the feature's
+    scale, each capped at `cap`; an unmeasured feature counts `cap`. The logarithm keeps a
+    gradient for features far outside their range (cap 3 saturates at e = 19 scales, e.g. a
+    cadence of 510 steps/min) where a linear penalty would saturate at a few scales."""
     total = 0.0
     feats = norms()["features"]
     for f, row in card["features"].items():
@@ -206,7 +208,7 @@ def penalty(card: dict, cap: float = 3.0) -> float:
             total += cap
             continue
         lo, hi = row["range"]
-        total += min(cap, max(0.0, lo - v, v - hi) / feats[f]["scale"])
+        total += min(cap, math.log1p(max(0.0, lo - v, v - hi) / feats[f]["scale"]))
     return float(total)
 
 
