@@ -1,6 +1,8 @@
 """Scenario files: the whole model, controller and run length in one TOML file, validated on load.
 
-Every key is required (no model number lives in code); a scenario may name a ``base`` scenario
+Every key is required (no model number lives in code), except the numerical safety bounds of
+``[divergence]``, which have documented defaults (`DEFAULTS`) so files written before the table
+existed still load; a scenario may name a ``base`` scenario
 whose values it overrides key by key, which is how two scenarios are kept identical in every value
 but one. scenarios/README.md documents each key; `SCHEMA` below is the machine-checked form.
 """
@@ -32,6 +34,7 @@ class Spec:
     choices: tuple = ()
     length: int = 0
     open_lo: bool = False  # lo itself not allowed
+    default: Any = None  # only for the few keys that may be omitted (see DEFAULTS)
 
     def describe(self) -> str:
         if self.kind == "choice":
@@ -52,8 +55,8 @@ class Spec:
         return f"{shape}{rng}{unit}"
 
 
-def _f(lo=-INF, hi=INF, unit="", open_lo=False):
-    return Spec("float", lo, hi, unit, open_lo=open_lo)
+def _f(lo=-INF, hi=INF, unit="", open_lo=False, default=None):
+    return Spec("float", lo, hi, unit, open_lo=open_lo, default=default)
 
 
 POS = dict(lo=0.0, open_lo=True)
@@ -130,7 +133,15 @@ SCHEMA: dict[str, Any] = {
         "clearance": _f(-0.2, 0.5, "m"),
     },
     "fall": {"pelvis_height": _f(0.0, 2.0, "m")},
+    # Bounds of a physically possible state: beyond them a run ends as "diverged", not as a fall
+    # (docs/model.md, "Falls and divergence", gives the reasons for the defaults).
+    "divergence": {
+        "joint_speed": _f(unit="rad/s", hi=1e6, default=200.0, **POS),
+        "cog_speed": _f(unit="m/s", hi=1e4, default=15.0, **POS),
+        "neuron_state": _f(hi=1e12, default=1e4, **POS),
+    },
 }
+DEFAULTS = {"divergence." + k: spec.default for k, spec in SCHEMA["divergence"].items()}
 
 
 def _check_number(key: str, value: Any, spec: Spec) -> float:
@@ -194,7 +205,14 @@ def _validate(data: dict, schema: dict, prefix: str = "") -> dict:
     for name, spec in schema.items():
         key = prefix + name
         if name not in data:
-            raise ScenarioError(f"{key}: missing (required)")
+            if isinstance(spec, dict) and all(getattr(v, "default", None) is not None
+                                              for v in spec.values()):
+                data = {**data, name: {}}  # a table of defaults may be left out whole
+            elif isinstance(spec, Spec) and spec.default is not None:
+                out[name] = spec.default
+                continue
+            else:
+                raise ScenarioError(f"{key}: missing (required)")
         if isinstance(spec, dict):
             out[name] = _validate(data[name], spec, key + ".")
         else:

@@ -34,11 +34,11 @@ from numba import njit, types
 from numba.typed import List
 
 from . import environment, stability
-from .body import FALL_SENSORS, Body, absolute_angles, build_model, initial_state
+from .body import FALL_SENSORS, POINTS, Body, absolute_angles, build_model, initial_state
 from .feedback import sensory_input
 from .gait_state import FLIGHT, global_state
 from .rhythm import euler_step, outputs
-from .scenario import JOINT_TYPES, Scenario
+from .scenario import JOINT_TYPES, Scenario, ScenarioError
 from .torques import active_torque, passive_torque
 
 # MuJoCo's C API, called from compiled code by symbol name (cacheable, unlike ctypes globals).
@@ -54,6 +54,15 @@ RUNNING, FELL_LOW, FELL_CONTACT, DIVERGED = 0, 1, 2, 3
 CAUSES = {RUNNING: None, FELL_LOW: "pelvis below fall.pelvis_height",
           FELL_CONTACT: "ground contact by a segment other than the feet",
           DIVERGED: "diverged"}
+
+# What a DIVERGED status's detail code means: code = kind * 16 + index (dof, neuron).
+DIV_NONFINITE, DIV_JOINT_SPEED, DIV_COG_SPEED, DIV_NEURON_U, DIV_NEURON_V = range(5)
+DV_JOINT_SPEED, DV_COG_SPEED, DV_NEURON = range(3)  # columns of Params.divergence
+ROTATIONAL_DOFS = ("pelvis pitch", "lumbar", "hip_r", "knee_r", "ankle_r", "hip_l", "knee_l",
+                   "ankle_l")  # qvel[2:], the order of models/biped_planar.xml
+NEURONS = tuple(f"{side}{joint} {fe}" for side, joint in
+                [("", "trunk"), ("R ", "hip"), ("L ", "hip"), ("R ", "knee"), ("L ", "knee"),
+                 ("R ", "ankle"), ("L ", "ankle")] for fe in ("F", "E"))
 
 # Columns of the packed parameter rows.
 FB_TRUNK_REF, FB_FOOT_FLAT = 9, 10
@@ -77,10 +86,11 @@ class Params:
     stab: np.ndarray  # (N, 9) see ST_*
     ground: np.ndarray  # (N, 9) see GR_*
     fall_height: np.ndarray  # (N,)
+    divergence: np.ndarray  # (N, 3) see DV_*: bounds of a physically possible state
 
     def as_tuple(self):
         return (self.weights, self.tau, self.tau_prime, self.beta, self.u0, self.feedback,
-                self.joint, self.V, self.stab, self.ground, self.fall_height)
+                self.joint, self.V, self.stab, self.ground, self.fall_height, self.divergence)
 
 
 def _per_neuron(table: dict) -> np.ndarray:
@@ -127,6 +137,8 @@ def pack(scenarios: Sequence[Scenario], bodies: Sequence[Body]) -> Params:
                 float(gr["stairs"]["count"]), gr["stairs"]["start_x"],
             ]),
             fall_height=sc["fall.pelvis_height"],
+            divergence=np.array([sc["divergence.joint_speed"], sc["divergence.cog_speed"],
+                                 sc["divergence.neuron_state"]]),
         ))
     return Params(**{k: np.ascontiguousarray(np.stack([r[k] for r in rows]))
                      for k in rows[0]})
@@ -154,6 +166,7 @@ class State:
     grf: np.ndarray  # (N, 4, 2) latest ground force (x, z) at heel_r, heel_l, toe_r, toe_l
     extra_torque: np.ndarray  # (N, 7) added to the joint torques (dm_control residual action)
     u0_offset: np.ndarray  # (N,) added to the tonic input u0 (dm_control action)
+    diverged_value: np.ndarray  # (N,) the value that broke a divergence bound
 
     def copy(self) -> "State":
         return State(**{k: v.copy() for k, v in self.__dict__.items()})
@@ -195,9 +208,9 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
     ground forces, global state, joint torques into ctrl, feedback S1..S14 into Sfb.
 
     Returns (status, detail) of the fall and divergence checks."""
-    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall_height = P
+    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall_height, div = P
     (u, v, tau_s, anchor, ring, ring_info, mean_prev, v_p, cog_sum, step, status, detail,
-     fall_step, gstate, torque, grf, extra_torque, u0_offset) = S
+     fall_step, gstate, torque, grf, extra_torque, u0_offset, diverged_value) = S
     th = np.empty(8)
     dth = np.empty(8)
     absolute_angles(qpos, qvel, jq, jd, fb[i, FB_FOOT_FLAT], th, dth)
@@ -279,7 +292,23 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
         if not math.isfinite(qpos[k]):
             finite = False
     if not finite:
-        return DIVERGED, 0
+        return DIVERGED, DIV_NONFINITE * 16
+    # Finite blow-ups: states no human body reaches (docs/model.md "Falls and divergence").
+    for k in range(2, qvel.shape[0]):
+        if abs(qvel[k]) > div[i, DV_JOINT_SPEED]:
+            diverged_value[i] = qvel[k]
+            return DIVERGED, DIV_JOINT_SPEED * 16 + k - 2
+    cog_vz = sens[sadr[_COG_VEL] + 2]
+    if cog_vx * cog_vx + cog_vz * cog_vz > div[i, DV_COG_SPEED] * div[i, DV_COG_SPEED]:
+        diverged_value[i] = math.sqrt(cog_vx * cog_vx + cog_vz * cog_vz)
+        return DIVERGED, DIV_COG_SPEED * 16
+    for k in range(14):
+        if abs(u[i, k]) > div[i, DV_NEURON]:
+            diverged_value[i] = u[i, k]
+            return DIVERGED, DIV_NEURON_U * 16 + k
+        if abs(v[i, k]) > div[i, DV_NEURON]:
+            diverged_value[i] = v[i, k]
+            return DIVERGED, DIV_NEURON_V * 16 + k
     pelvis_h = qpos[1] - environment.surface_height(qpos[0], gr[i, GR_TERRAIN], gr[i, GR_START],
                                                     gr[i, GR_RISE], gr[i, GR_TREAD],
                                                     gr[i, GR_COUNT])
@@ -295,9 +324,9 @@ def _control(i, qpos, qvel, sens, ctrl, xfrc, jq, jd, sadr, foot_rows, P, S, Sfb
 def _update(i, Sfb, cog_vx, P, S, dt):
     """Advance the controller state of simulation i by one step: neurons (eq. 2) and the
     stability adaptation (eq. 5) with the "extrapolate" prediction."""
-    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall_height = P
+    weights, tau, tau_prime, beta, u0, fb, joint, V, stab, gr, fall_height, div = P
     (u, v, tau_s, anchor, ring, ring_info, mean_prev, v_p, cog_sum, step, status, detail,
-     fall_step, gstate, torque, grf, extra_torque, u0_offset) = S
+     fall_step, gstate, torque, grf, extra_torque, u0_offset, diverged_value) = S
     # --- neurons: one Euler step of eq. 2 with the feedback S1..S14 ------------------------------
     tonic = u0[i] + u0_offset[i]
     euler_step(u[i], v[i], Sfb, weights[i], tau[i], tau_prime[i], beta[i], tonic, dt)
@@ -330,7 +359,7 @@ def _update(i, Sfb, cog_vx, P, S, dt):
 @njit(cache=True)
 def _record(i, qpos, qvel, sens, sadr, S, R):
     (u, v, tau_s, anchor, ring, ring_info, mean_prev, v_p, cog_sum, step, status, detail,
-     fall_step, gstate, torque, grf, extra_torque, u0_offset) = S
+     fall_step, gstate, torque, grf, extra_torque, u0_offset, diverged_value) = S
     every, count, r_qpos, r_qvel, r_u, r_v, r_g, r_torque, r_cog, r_tau_s, r_vp, r_grf = R
     k = count[i]
     if k >= r_qpos.shape[1]:
@@ -381,6 +410,20 @@ def advance(n_steps, m_addr, d_addr, qpos_l, qvel_l, sens_l, ctrl_l, xfrc_l, jq,
             _mj_step2(m_addr[i], d_addr[i])
 
 
+def _lightest_foot_point(body: Body, d: mujoco.MjData) -> tuple[float, str]:
+    """The smallest effective mass (kg) of the four foot points, x or z, at d's state."""
+    m = body.model
+    J = np.zeros((3, m.nv))
+    x = np.zeros(m.nv)
+    best = (math.inf, "")
+    for p in POINTS:
+        mujoco.mj_jacSite(m, d, J, None, m.site(p).id)
+        for row in (0, 2):
+            mujoco.mj_solveM(m, d, x.reshape(1, -1), J[row].reshape(1, -1))
+            best = min(best, (1.0 / float(J[row] @ x), p))
+    return best
+
+
 @dataclass
 class Outcome:
     """How one simulation ended."""
@@ -427,6 +470,30 @@ class Simulation:
         if len(self.bodies) != self.n or len(self.datas) != self.n:
             raise ValueError("one body and one MjData per scenario")
         self.reset()
+        self._check_spring_ground()
+
+    def _check_spring_ground(self) -> None:
+        """Refuse a spring-damper ground stiffer than the explicit step can integrate.
+
+        Its forces enter MuJoCo as applied forces, integrated explicitly (semi-implicit Euler): a
+        point of effective mass m on a spring k is stable only if dt^2 k/m < 4; beyond it the foot
+        points chatter at the step frequency, a blow-up that stays finite and that the state
+        bounds cannot always tell from a violent gait. m is the smallest effective mass
+        (1 / J M^-1 J^T, x and z) of the four foot points at the initial state. The damper's own
+        explicit limit (2 dt b/m < 4) is not enforced: Taga's b at 0.5 ms sits near it, where its
+        one-sided, anchor-released form chatters without growing (docs/model.md)."""
+        for sc, body, d in zip(self.scenarios, self.bodies, self.datas):
+            if sc["ground.model"] != "spring_damper":
+                continue
+            m_eff, name = _lightest_foot_point(body, d)
+            k, dt = sc["ground.stiffness"], self.dt
+            if dt * dt * k / m_eff < 4.0:
+                continue
+            raise ScenarioError(
+                f"ground.stiffness: {k:g} N/m is too stiff for simulation.timestep {dt:g} s: the "
+                f"explicit spring-damper ground is unstable at {name} (effective mass "
+                f"{m_eff:.3g} kg, dt^2 k/m = {dt * dt * k / m_eff:.3g}, stable below 4); allowed "
+                f"here: below {4.0 * m_eff / (dt * dt):.3g} N/m, or a smaller simulation.timestep")
 
     @property
     def n(self) -> int:
@@ -454,6 +521,7 @@ class Simulation:
             grf=np.zeros((n, 4, 2)),
             extra_torque=np.zeros((n, 7)),
             u0_offset=np.zeros(n),
+            diverged_value=np.full(n, np.nan),
         )
         for sc, body, d, seed in zip(self.scenarios, self.bodies, self.datas, self.seeds):
             mujoco.mj_resetData(body.model, d)
@@ -557,8 +625,25 @@ class Simulation:
         if st == FELL_CONTACT:
             detail = FALL_SENSORS[int(self.state.detail[i])].removeprefix("touch_")
         if st == DIVERGED:
-            detail = self._warning.get(i, "non-finite state")
+            detail = self._warning.get(i) or self._divergence_detail(i)
         return Outcome(st != DIVERGED, CAUSES[st], t, detail)
+
+    def _divergence_detail(self, i: int) -> str:
+        """What broke which bound of the scenario's [divergence] table."""
+        kind, k = divmod(int(self.state.detail[i]), 16)
+        value = float(self.state.diverged_value[i])
+        sc = self.scenarios[i]
+        if kind == DIV_JOINT_SPEED:
+            return (f"{ROTATIONAL_DOFS[k]} speed {value:.3g} rad/s beyond divergence.joint_speed "
+                    f"= {sc['divergence.joint_speed']:g} rad/s")
+        if kind == DIV_COG_SPEED:
+            return (f"COG speed {value:.3g} m/s beyond divergence.cog_speed = "
+                    f"{sc['divergence.cog_speed']:g} m/s")
+        if kind in (DIV_NEURON_U, DIV_NEURON_V):
+            name = "u" if kind == DIV_NEURON_U else "v"
+            return (f"neuron {k + 1} ({NEURONS[k]}) {name} = {value:.3g} beyond "
+                    f"divergence.neuron_state = {sc['divergence.neuron_state']:g}")
+        return "non-finite state"
 
     def trajectory(self, i: int = 0) -> dict:
         """The recorded trajectory of simulation i as named arrays (trimmed to what was written)."""
