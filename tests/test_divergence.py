@@ -58,3 +58,20 @@ def test_divergence_table_is_optional_with_documented_defaults():
     assert scenario.load(ROOT / "scenarios" / "taga1991_start.toml")["divergence.joint_speed"] == 200.0
     with pytest.raises(ScenarioError, match="divergence.cog_speed"):
         sc.with_overrides({"divergence.cog_speed": 0.0})
+
+
+def test_memory_estimate_refuses_a_run_memory_cannot_hold(flat, monkeypatch):
+    from cpg_mujoco.simulation import MEMORY_LIMIT_ENV, MemoryLimitError, recording_bytes
+
+    sc = flat.with_overrides({"simulation.duration": 7200.0, "simulation.timestep": 1e-5,
+                              "simulation.record_interval": 1e-5})
+    with pytest.raises(MemoryLimitError, match=r"needs 488.2 GiB.*--memory-limit"):
+        Simulation(sc).run()
+    monkeypatch.setenv(MEMORY_LIMIT_ENV, "0.001")  # 1 MiB: 0.2 s at 500 Hz fits, 10 s does not
+    with pytest.raises(MemoryLimitError, match="above the memory limit of 0.0 GiB"):
+        Simulation(flat).run(10.0)
+    sim = Simulation(flat)
+    sim.run(0.2)
+    R = sim.recording
+    assert recording_bytes(1, R.qpos.shape[1], R.qpos.shape[2], R.qvel.shape[2]) == sum(
+        a.nbytes for a in R.as_tuple()[2:])

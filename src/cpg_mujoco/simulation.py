@@ -175,6 +175,48 @@ class State:
         return tuple(self.__dict__.values())
 
 
+MEMORY_LIMIT_ENV = "CPG_WALK_MEMORY_LIMIT_GIB"
+GIB = 2.0 ** 30
+
+
+class MemoryLimitError(ValueError):
+    """A run's trajectory buffers would exceed the memory limit (see memory_limit)."""
+
+
+def memory_limit() -> float:
+    """Bytes a batch's trajectory buffers may take: $CPG_WALK_MEMORY_LIMIT_GIB (GiB) if set, else
+    half the machine's physical memory (the other half for the copies a bundle write makes, the
+    model data and everything else)."""
+    env = os.environ.get(MEMORY_LIMIT_ENV)
+    if env:
+        return float(env) * GIB
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2.0
+
+
+def recording_bytes(n: int, samples: int, nq: int, nv: int) -> int:
+    """Bytes of Recording.allocate(n, samples, ...): 8-byte values of qpos, qvel, u, v, global
+    state, 4 x 7 torques, COG (4), tau_s, v_p and ground forces (4 x 2) per sample."""
+    return 8 * n * samples * (nq + nv + 14 + 14 + 1 + 28 + 4 + 1 + 1 + 8)
+
+
+def check_memory(n: int, duration: float, dt: float, record_interval: float, nq: int, nv: int,
+                 limit: float | None = None) -> int:
+    """The trajectory bytes of n runs of `duration` s; MemoryLimitError above the limit."""
+    every = max(1, round(record_interval / dt))
+    samples = int(round(duration / dt)) // every + 2
+    need = recording_bytes(n, samples, nq, nv)
+    limit = memory_limit() if limit is None else limit
+    if need > limit:
+        per = recording_bytes(1, 1, nq, nv)
+        raise MemoryLimitError(
+            f"simulation.duration: {duration:g} s recorded every {every * dt:g} s needs "
+            f"{need / GIB:.1f} GiB of trajectory ({n} run{'s' if n > 1 else ''} x {samples:,} "
+            f"samples x {per} B), above the memory limit of {limit / GIB:.1f} GiB; allowed: a "
+            f"shorter simulation.duration or a longer simulation.record_interval, or raise the "
+            f"limit (--memory-limit GIB or ${MEMORY_LIMIT_ENV})")
+    return need
+
+
 @dataclass
 class Recording:
     """Preallocated record buffers (N, T, ...), filled every `every` steps."""
@@ -542,8 +584,10 @@ class Simulation:
         return self.state.step * self.dt
 
     def allocate_recording(self, duration: float) -> Recording:
+        """Preallocate the trajectory of `duration` s; MemoryLimitError above memory_limit()."""
         samples = int(round(duration / self.dt)) // self.record_every + 2
         m = self.bodies[0].model
+        check_memory(self.n, duration, self.dt, self.record_every * self.dt, m.nq, m.nv)
         self.recording = Recording.allocate(self.n, samples, self.record_every, m.nq, m.nv)
         return self.recording
 
