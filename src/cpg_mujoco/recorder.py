@@ -1,13 +1,22 @@
 """Result bundles: metrics.json, trajectory.npz, the scenario used and the paper's four panels,
 written atomically (into a hidden sibling folder renamed into place at the end), so a killed run
-leaves no half bundle that looks complete."""
+leaves no half bundle that looks complete.
+
+A bundle holds a marker file (MARKER); `overwrite` replaces only a folder that has one, by an
+atomic exchange of the two folders where the kernel offers it (Linux renameat2). The hidden
+``.NAME.partial-PID-*`` folder of a write that was killed is removed by the next write to NAME.
+The output checks here run before any simulation, so a bad --out fails in milliseconds."""
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
+import re
 import shutil
+import sys
 import tempfile
+import zipfile
 from pathlib import Path
 
 import mujoco
@@ -18,21 +27,130 @@ from .analysis import gait_metrics
 from .figures import write_panels
 from .simulation import Simulation
 
-BUNDLE_FILES = ("metrics.json", "trajectory.npz", "scenario.json", "stick.png", "neurons.png",
-                "phase.png", "tau_s.png")
+MARKER = ".cpg-walk-bundle"
+BUNDLE_FILES = (MARKER, "metrics.json", "trajectory.npz", "scenario.json", "stick.png",
+                "neurons.png", "phase.png", "tau_s.png")
+READ_FILES = ("metrics.json", "trajectory.npz", "scenario.json")  # what reading needs
 
 
-class BundleExistsError(FileExistsError):
+class OutputError(ValueError):
+    """An output path that cannot be written; the message names the argument."""
+
+
+class BundleExistsError(OutputError, FileExistsError):
     pass
+
+
+class NotABundleError(ValueError):
+    """A folder that is not a readable result bundle."""
+
+
+def is_bundle(path: str | Path) -> bool:
+    """A folder written by write_bundle (it holds the marker file)."""
+    return Path(path).is_dir() and (Path(path) / MARKER).is_file()
+
+
+def _check_creatable(folder: Path, arg: str, out: Path) -> None:
+    """`folder` exists and is writable, or can be created: probe its nearest existing ancestor."""
+    p = Path(os.path.abspath(folder))
+    while not p.exists() and p != p.parent:
+        if p.is_symlink():
+            raise OutputError(f"{arg} {out}: {p} is a broken symbolic link")
+        p = p.parent
+    if not p.is_dir():
+        raise OutputError(f"{arg} {out}: {p} is a file, not a folder; allowed: a path whose "
+                          "parents are folders")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".cpg-walk-probe-", dir=p))
+    except OSError as exc:
+        raise OutputError(f"{arg} {out}: cannot write in {p} ({exc.strerror}); allowed: a "
+                          "writable folder") from None
+
+
+def check_output_dir(out: str | Path, overwrite: bool = False, arg: str = "--out") -> None:
+    """Raise OutputError unless a bundle can be written to `out` (before any work is done)."""
+    out = Path(out)
+    if out.exists() or out.is_symlink():
+        if not overwrite:
+            raise BundleExistsError(f"{arg} {out} exists; pass --overwrite to replace it")
+        if not is_bundle(out) or out.is_symlink():
+            kind = "a file" if not out.is_dir() else "a folder that is not a cpg-walk bundle"
+            raise OutputError(f"{arg} {out} is {kind} (no {MARKER} marker); --overwrite "
+                              "replaces only bundles written by cpg-walk, so remove it yourself "
+                              "or choose another --out")
+    _check_creatable(out.parent, arg, out)
+
+
+def check_output_file(out: str | Path, arg: str = "--out", suffixes: tuple = ()) -> None:
+    """Raise OutputError unless the file `out` can be written (before any work is done)."""
+    out = Path(out)
+    if out.is_dir():
+        raise OutputError(f"{arg} {out} is a folder; allowed: a file path")
+    if suffixes and out.suffix.lower() not in suffixes:
+        raise OutputError(f"{arg} {out}: allowed: a file ending in {' or '.join(suffixes)}")
+    _check_creatable(out.parent, arg, out)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:  # a zombie is dead for our purpose
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+def remove_stale(out: Path, log=None) -> list[Path]:
+    """Remove the hidden partial (and old) folders that killed writes to `out` left beside it:
+    ``.NAME.partial-PID-*`` / ``.NAME.old-PID`` whose process is gone (an old one only while
+    NAME exists), and partials of the earlier ``.NAME.partial-XXXX`` form (no PID)."""
+    log = log or (lambda msg: print(msg, file=sys.stderr))
+    pat = re.compile(re.escape(f".{out.name}.") + r"(partial|old)-(?:(\d+)(?:-.*)?|(.*))$")
+    removed = []
+    if not out.parent.is_dir():
+        return removed
+    for p in out.parent.iterdir():
+        m = pat.match(p.name)
+        if not m or not p.is_dir() or p.is_symlink():
+            continue
+        pid = m.group(2)
+        if pid is not None and _pid_alive(int(pid)) and int(pid) != os.getpid():
+            continue  # a write in progress elsewhere
+        if m.group(1) == "old" and (pid is None or not out.exists()):
+            continue  # without NAME itself, an old folder is the only copy of that bundle
+        shutil.rmtree(p, ignore_errors=True)
+        removed.append(p)
+        log(f"cpg-walk: removed {p}, left by a killed write to {out}")
+    return removed
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Atomically swap two paths (Linux renameat2 RENAME_EXCHANGE); False where unsupported."""
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).renameat2
+    except (AttributeError, OSError):
+        return False
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    at_fdcwd, rename_exchange = -100, 2
+    if fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (22, 38, 95):  # EINVAL, ENOSYS, EOPNOTSUPP: the filesystem cannot
+        return False
+    raise OSError(err, os.strerror(err), str(b))
 
 
 def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bool = False,
                  figures: bool = True) -> dict:
     """Write the bundle of simulation `index` to `out`; return its metrics."""
     out = Path(out)
-    if out.exists() and not overwrite:
-        raise BundleExistsError(f"--out {out} exists; pass --overwrite to replace it")
+    check_output_dir(out, overwrite)
     out.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale(out)
     sc, body = sim.scenarios[index], sim.bodies[index]
     traj = sim.trajectory(index)
     outcome = sim.outcome(index)
@@ -46,7 +164,7 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         terrain=sc["ground.terrain"],
         versions={"cpg_mujoco": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__},
     )
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-", dir=out.parent))
     tmp.chmod(0o755)  # mkdtemp makes it private; a bundle is an ordinary folder
     try:
         np.savez_compressed(tmp / "trajectory.npz", **traj,
@@ -56,13 +174,17 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         if figures:
             title = f"{sc['meta.name']}: {_summary(metrics)}"
             write_panels(body, traj, tmp, title)
+        (tmp / MARKER).write_text(f"cpg-walk result bundle, cpg_mujoco {__version__}\n")
         # metrics.json last: its presence marks a complete bundle even inside the temp folder.
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1))
-        if out.exists():
-            old = out.with_name(f".{out.name}.old-{os.getpid()}")
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
+        if out.exists() or out.is_symlink():
+            check_output_dir(out, overwrite)  # still a bundle (it could have changed meanwhile)
+            if not _exchange(tmp, out):
+                old = out.with_name(f".{out.name}.old-{os.getpid()}")
+                out.rename(old)
+                tmp.rename(out)
+                tmp = old
+            shutil.rmtree(tmp)  # the old bundle now
         else:
             tmp.rename(out)
     except BaseException:
@@ -75,11 +197,23 @@ def read_bundle(path: str | Path) -> tuple:
     """(scenario, trajectory dict, metrics dict) of a bundle written by write_bundle."""
     from .scenario import from_dict
 
+    from .scenario import ScenarioError
+
     path = Path(path)
-    sc = from_dict(json.loads((path / "scenario.json").read_text()))
-    with np.load(path / "trajectory.npz") as z:
-        traj = {k: z[k] for k in z.files}
-    return sc, traj, json.loads((path / "metrics.json").read_text())
+    if not path.is_dir():
+        raise NotABundleError(f"{path} is not a folder; allowed: a result bundle (cpg-walk run)")
+    missing = [f for f in READ_FILES if not (path / f).is_file()]
+    if missing:
+        raise NotABundleError(f"{path} is not a result bundle: no {', '.join(missing)} "
+                              "(written by cpg-walk run)")
+    try:
+        sc = from_dict(json.loads((path / "scenario.json").read_text()))
+        with np.load(path / "trajectory.npz") as z:
+            traj = {k: z[k] for k in z.files}
+        metrics = json.loads((path / "metrics.json").read_text())
+    except (OSError, ValueError, EOFError, KeyError, ScenarioError, zipfile.BadZipFile) as exc:
+        raise NotABundleError(f"{path}: cannot read the bundle ({type(exc).__name__}: {exc})") from None
+    return sc, traj, metrics
 
 
 def _summary(m: dict) -> str:
