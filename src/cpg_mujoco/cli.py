@@ -1,32 +1,97 @@
-"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts`."""
+"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts`.
+
+Every command checks all its arguments and its output path before any work: a bad one exits 2
+with one line naming it and what is allowed; a diverged run exits 3, a missing renderer 4."""
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+from pathlib import Path
 
 from . import scenario as scenario_mod
 
 
+class UsageError(Exception):
+    """A bad command-line argument; the message names it and what is allowed (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage block
+        raise UsageError(f"{message} (see {self.prog} --help)")
+
+
+def _number(kind=float, lo=-math.inf, hi=math.inf, open_lo=False):
+    """An argparse type: a finite number of `kind` in [lo, hi] ((lo, hi] with open_lo)."""
+    left = "(" if open_lo else "["
+    fmt = (lambda x: str(x)) if kind is int else (lambda x: f"{x:g}")  # noqa: E731
+    what = ("an integer" if kind is int else "a number") + (
+        f" in {left}{fmt(lo)}, {fmt(hi)}]" if hi != math.inf else
+        f" > {fmt(lo)}" if open_lo else f" >= {fmt(lo)}")
+
+    def parse(text):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {what}") from None
+        if not math.isfinite(v) or v < lo or (open_lo and v == lo) or v > hi:
+            raise argparse.ArgumentTypeError(f"{text} is out of range; allowed: {what}")
+        return v
+
+    parse.__name__ = what  # argparse names the type in its messages
+    return parse
+
+
+def _override(sc, overrides: dict, args: dict):
+    """sc with dotted-key overrides, validated by the scenario schema; errors name the option."""
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    if not overrides:
+        return sc
+    try:
+        return sc.with_overrides(overrides)
+    except scenario_mod.ScenarioError as exc:
+        key = next((k for k in overrides if str(exc).startswith(k)), next(iter(overrides)))
+        raise UsageError(f"{args[key]}: {exc}") from None
+
+
+def _memory(args, scenarios_n: int, sc, duration: float | None) -> None:
+    """Refuse before any work a run whose trajectory would not fit the memory limit."""
+    from .body import build_model
+    from .simulation import MEMORY_LIMIT_ENV, check_memory
+
+    if getattr(args, "memory_limit", None) is not None:
+        os.environ[MEMORY_LIMIT_ENV] = repr(args.memory_limit)  # also for worker processes
+    m = build_model(sc).model
+    check_memory(scenarios_n, sc["simulation.duration"] if duration is None else duration,
+                 sc["simulation.timestep"], sc["simulation.record_interval"], m.nq, m.nv)
+
+
+def _load_source(source: str, duration):
+    """A render/figure source: a bundle folder, or (for render) a scenario file."""
+    from .recorder import read_bundle
+
+    p = Path(source)
+    if p.is_dir():
+        read_bundle(p)  # NotABundleError names the folder
+        return None
+    sc = scenario_mod.load(p)
+    return _override(sc, {"simulation.duration": duration}, {"simulation.duration": "--duration"})
+
+
 def _run(args) -> int:
-    from .recorder import BundleExistsError, write_bundle
+    from .recorder import check_output_dir, write_bundle
     from .simulation import Simulation
 
     sc = scenario_mod.load(args.scenario)
-    overrides = {}
-    if args.duration is not None:
-        overrides["simulation.duration"] = args.duration
-    if args.seed is not None:
-        overrides["simulation.seed"] = args.seed
-    if overrides:
-        sc = sc.with_overrides(overrides)
+    sc = _override(sc, {"simulation.duration": args.duration, "simulation.seed": args.seed},
+                   {"simulation.duration": "--duration", "simulation.seed": "--seed"})
+    check_output_dir(args.out, args.overwrite)
+    _memory(args, 1, sc, None)
     sim = Simulation(sc)
     sim.run(progress=not args.quiet)
-    try:
-        m = write_bundle(sim, args.out, overwrite=args.overwrite, figures=not args.no_figures)
-    except BundleExistsError as exc:
-        print(f"cpg-walk: {exc}", file=sys.stderr)
-        return 2
+    m = write_bundle(sim, args.out, overwrite=args.overwrite, figures=not args.no_figures)
     if m["diverged"]:
         print(f"cpg-walk: simulation diverged at t = {m['fall_time']:.4f} s ({m['fall_detail']}); "
               f"bundle written to {args.out} for inspection", file=sys.stderr)
@@ -40,30 +105,51 @@ def _run(args) -> int:
 
 
 def _identify(args) -> int:
-    from pathlib import Path
+    import signal
 
     from .identification import load_search, run_search
+    from .recorder import OutputError, _check_creatable
 
-    cfg = load_search(args.search)
-    if args.workers is not None:
-        cfg.workers = args.workers
-    if args.engine is not None:
-        cfg.engine = args.engine
-    if args.generations is not None:
-        cfg.generations = args.generations
+    cfg = load_search(args.search, {"workers": args.workers, "engine": args.engine,
+                                    "generations": args.generations})
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out} is a file; allowed: a search folder")
+    if args.resume and not (out / "checkpoint.pkl").is_file():
+        raise OutputError(f"--resume: no checkpoint.pkl in {out}; allowed: the --out of a search "
+                          "that was started before")
+    if not args.resume and out.is_dir() and any(out.iterdir()):
+        raise OutputError(f"--out {out} is not empty; use --resume to continue it")
+    _check_creatable(out if out.is_dir() else out.parent, "--out", out)
+    if args.memory_limit is not None:
+        from .simulation import MEMORY_LIMIT_ENV
+
+        os.environ[MEMORY_LIMIT_ENV] = repr(args.memory_limit)
+
+    def stop(signum, _frame):  # a closing terminal or kill: unwind, so the workers are shut down
+        raise SystemExit(128 + signum)
+
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGHUP)}
     try:
-        summary = run_search(cfg, Path(args.out), resume=args.resume)
-    except (FileExistsError, FileNotFoundError) as exc:
-        print(f"cpg-walk: {exc}", file=sys.stderr)
-        return 2
+        summary = run_search(cfg, out, resume=args.resume)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     print(f"best objective {summary['score']:.4f} at generation {summary['generation']}; "
           f"scenario in {Path(args.out) / 'best.toml'}")
     return 0
 
 
 def _render(args) -> int:
+    from .recorder import check_output_file
     from .render import RenderUnavailable, render
 
+    for src in (args.source, args.compare):
+        if src is not None:
+            sc = _load_source(src, args.duration)
+            if sc is not None:
+                _memory(args, 1, sc, None)
+    check_output_file(args.out, suffixes=(".mp4",))
     try:
         n = render(args.source, args.out, compare=args.compare, fps=args.fps, width=args.width,
                    height=args.height, show_overlay=not args.no_overlay, duration=args.duration,
@@ -78,7 +164,15 @@ def _render(args) -> int:
 def _compare(args) -> int:
     from .compare import write_report
 
+    from .compare import comparison_scenario
+    from .recorder import OutputError, _check_creatable
+
     sc = scenario_mod.load(args.scenario)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out} is a file; allowed: a report folder")
+    _check_creatable(out if out.is_dir() else out.parent, "--out", out)
+    _memory(args, 1, comparison_scenario(sc), args.duration)
     report = write_report(sc, args.out, states=args.states, duration=args.duration)
     err = report["random_state_check"]["max_relative_error"]
     runs = report["side_by_side"]["runs"]
@@ -93,16 +187,16 @@ def _compare(args) -> int:
 
 def _analyze(args) -> int:
     import json
-    from pathlib import Path
-
     from .figures import plt
     from .limit_cycle import floquet_multipliers, floquet_regression, stride_statistics
-    from .recorder import read_bundle
+    from .recorder import _check_creatable, read_bundle
 
     run = Path(args.run_dir)
     sc, traj, metrics = read_bundle(run)
+    _check_creatable(run, "run_dir", run)  # limit_cycle.json and .png go into the bundle
     stats = stride_statistics(traj, last=args.last)
     if args.floquet and not metrics["fell"] and not metrics["diverged"]:
+        _memory(args, args.starts, sc, metrics["duration"])
         stats["floquet"] = floquet_regression(sc, n_starts=args.starts,
                                               duration=metrics["duration"],
                                               discard=min(10.0, metrics["duration"] / 3))
@@ -127,15 +221,16 @@ def _analyze(args) -> int:
 
 
 def _figure(args) -> int:
-    from pathlib import Path
-
     from .body import build_model
     from .figures import paper_figure
     from .recorder import read_bundle
 
+    from .recorder import check_output_file
+
+    bundles = [read_bundle(d) for d in (args.without, args.with_)]
+    check_output_file(args.out, suffixes=(".png", ".pdf", ".svg"))
     pairs = []
-    for d in (args.without, args.with_):
-        sc, traj, m = read_bundle(d)
+    for sc, traj, m in bundles:
         state = "with" if sc["stability.enabled"] else "without"
         title = (f"{state} stability controller ({sc['meta.name']}): "
                  + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
@@ -148,14 +243,21 @@ def _figure(args) -> int:
 
 def _starts(args) -> int:
     import json
-    from pathlib import Path
-
     from .experiments import perturbed_starts
 
+    from .recorder import check_output_file
+
+    names = {"simulation.duration": "--duration", "simulation.initial_perturbation": "--sigma"}
+    scenarios = [_override(scenario_mod.load(p), {"simulation.duration": args.duration,
+                                                 "simulation.initial_perturbation": args.sigma},
+                           names) for p in args.scenarios]
+    if args.out:
+        check_output_file(args.out, suffixes=(".json",))
+    for sc in scenarios:
+        _memory(args, args.n, sc, None)
     res = []
-    for path in args.scenarios:
-        r = perturbed_starts(scenario_mod.load(path), n=args.n, sigma=args.sigma,
-                             duration=args.duration)
+    for sc in scenarios:
+        r = perturbed_starts(sc, n=args.n, sigma=args.sigma, duration=args.duration)
         res.append(r)
         print(f"{r['scenario']}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
               f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
@@ -165,13 +267,17 @@ def _starts(args) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="cpg-walk", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="cpg-walk", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    pos = _number(float, 0.0, open_lo=True)
+    mem = dict(type=pos, metavar="GIB", help="memory limit of the trajectory buffers (default: "
+               "half the physical memory, or $CPG_WALK_MEMORY_LIMIT_GIB)")
     r = sub.add_parser("run", help="simulate a scenario and write a result bundle")
     r.add_argument("scenario", help="scenario TOML file (see scenarios/README.md)")
     r.add_argument("--out", required=True, help="bundle folder to create")
-    r.add_argument("--duration", type=float, help="override simulation.duration (s)")
-    r.add_argument("--seed", type=int, help="override simulation.seed")
+    r.add_argument("--duration", type=pos, help="override simulation.duration (s)")
+    r.add_argument("--seed", type=_number(int, 0, 2**31 - 1), help="override simulation.seed")
+    r.add_argument("--memory-limit", **mem)
     r.add_argument("--overwrite", action="store_true", help="replace an existing bundle")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG panels")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -180,36 +286,44 @@ def main(argv=None) -> int:
     s.add_argument("search", help="search TOML file")
     s.add_argument("--out", required=True, help="search folder (checkpoint, history, best.toml)")
     s.add_argument("--resume", action="store_true", help="continue a killed search in --out")
-    s.add_argument("--workers", type=int, help="override search.workers (0 = all cores)")
+    s.add_argument("--workers", type=_number(int, 0, 1024), help="override search.workers (0 = all cores)")
     s.add_argument("--engine", choices=("local", "dask"), help="override search.engine")
-    s.add_argument("--generations", type=int, help="override search.generations")
+    s.add_argument("--generations", type=_number(int, 1, 100000), help="override search.generations")
+    s.add_argument("--memory-limit", **mem)
     s.set_defaults(func=_identify)
     v = sub.add_parser("render", help="headless MP4 of a run (bundle folder or scenario file)")
     v.add_argument("source", help="result bundle folder, or a scenario file to simulate")
     v.add_argument("--out", required=True, help="video file (.mp4)")
     v.add_argument("--compare", help="a second bundle or scenario, shown side by side")
-    v.add_argument("--fps", type=float, default=30.0)
-    v.add_argument("--width", type=int, default=640)
-    v.add_argument("--height", type=int, default=480)
-    v.add_argument("--duration", type=float, help="simulated seconds, when rendering a scenario")
+    v.add_argument("--fps", type=_number(float, 1.0, 240.0), default=30.0)
+    v.add_argument("--width", type=_number(int, 16, 8192), default=640)
+    v.add_argument("--height", type=_number(int, 16, 8192), default=480)
+    v.add_argument("--duration", type=pos, help="simulated seconds, when rendering a scenario")
+    v.add_argument("--memory-limit", **mem)
     v.add_argument("--no-overlay", action="store_true", help="no time/state/velocity/tau_s text")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=_render)
     c = sub.add_parser("compare", help="the analytic model of eq. 1 against MuJoCo")
     c.add_argument("scenario")
     c.add_argument("--out", required=True, help="report folder (report.json, report.md, overlay.png)")
-    c.add_argument("--states", type=int, default=1000, help="random states for the M/bias/qacc check")
-    c.add_argument("--duration", type=float, default=20.0, help="side-by-side run length (s)")
+    c.add_argument("--states", type=_number(int, 1, 10**6), default=1000,
+                   help="random states for the M/bias/qacc check")
+    c.add_argument("--duration", type=_number(float, 0.0, 7200.0, open_lo=True), default=20.0,
+                   help="side-by-side run length (s)")
+    c.add_argument("--memory-limit", **mem)
     c.set_defaults(func=_compare)
     a = sub.add_parser("analyze", help="limit-cycle figures of a run: stride periods, Poincare "
                        "returns, Floquet multipliers (written into the bundle)")
     a.add_argument("run_dir")
-    a.add_argument("--last", type=int, default=20, help="strides for the period variation")
+    a.add_argument("--last", type=_number(int, 2, 10**6), default=20,
+                   help="strides for the period variation")
     a.add_argument("--no-floquet", dest="floquet", action="store_false")
-    a.add_argument("--starts", type=int, default=20, help="perturbed starts for the Floquet fit")
+    a.add_argument("--starts", type=_number(int, 2, 10000), default=20,
+                   help="perturbed starts for the Floquet fit")
     a.add_argument("--finite-differences", action="store_true",
                    help="also the central-difference estimate (limit_cycle.py: not smooth yet)")
-    a.add_argument("--settle", type=float, default=40.0, help="s before the finite-difference fixed point")
+    a.add_argument("--settle", type=_number(float, 0.0, 7200.0, open_lo=True), default=40.0,
+                   help="s before the finite-difference fixed point")
     a.set_defaults(func=_analyze)
     f = sub.add_parser("figure", help="the paper's Fig. 3/4 layout from two bundles")
     f.add_argument("without", help="bundle without the stability controller")
@@ -218,17 +332,45 @@ def main(argv=None) -> int:
     f.set_defaults(func=_figure)
     p2 = sub.add_parser("starts", help="perturbed-start statistics of scenarios")
     p2.add_argument("scenarios", nargs="+")
-    p2.add_argument("--n", type=int, default=20)
-    p2.add_argument("--sigma", type=float, default=0.02, help="rad")
-    p2.add_argument("--duration", type=float)
+    p2.add_argument("--n", type=_number(int, 1, 10000), default=20, help="starts per scenario")
+    p2.add_argument("--sigma", type=_number(float, 0.0, 0.5), default=0.02, help="rad")
+    p2.add_argument("--duration", type=pos)
+    p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.set_defaults(func=_starts)
-    args = p.parse_args(argv)
+    return _guarded(p, argv)
+
+
+def _guarded(p, argv) -> int:
+    """Run the command; every failure a user can cause is one line on stderr, never a traceback
+    ($CPG_WALK_TRACEBACK=1 shows it for an internal error)."""
+    from .recorder import NotABundleError, OutputError
+    from .simulation import MemoryLimitError
+
+    def fail(msg, code):
+        print(f"cpg-walk: {msg}", file=sys.stderr)
+        return code
+
     try:
+        args = p.parse_args(argv)
         return args.func(args)
+    except UsageError as exc:
+        return fail(exc, 2)
     except scenario_mod.ScenarioError as exc:
-        print(f"cpg-walk: invalid scenario: {exc}", file=sys.stderr)
-        return 2
+        return fail(f"invalid scenario: {exc}", 2)
+    except (OutputError, NotABundleError, MemoryLimitError) as exc:
+        return fail(exc, 2)
+    except KeyboardInterrupt:
+        return fail("interrupted", 130)
+    except MemoryError:
+        return fail("out of memory (lower --memory-limit, shorten the run or record less often)", 1)
+    except OSError as exc:
+        return fail(f"{exc.strerror or exc}{f': {exc.filename}' if exc.filename else ''}", 1)
+    except Exception as exc:  # noqa: BLE001 - a bug: say so in one line
+        if os.environ.get("CPG_WALK_TRACEBACK"):
+            raise
+        return fail(f"internal error: {type(exc).__name__}: {exc} (set CPG_WALK_TRACEBACK=1 for "
+                    "the traceback)", 1)
 
 
 if __name__ == "__main__":

@@ -116,29 +116,45 @@ def current_values(base: scenario_mod.Scenario, params: list[Parameter]) -> np.n
     return np.array(vals)
 
 
-def load_search(path: str | Path) -> SearchConfig:
+def load_search(path: str | Path, overrides: dict | None = None) -> SearchConfig:
+    """Read and validate a search file; `overrides` (search-table keys, e.g. from the command
+    line) replace the file's values before the same validation."""
+    overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
     path = Path(path).resolve()
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise scenario_mod.ScenarioError(f"search file not found: {path}") from None
+    except IsADirectoryError:
+        raise scenario_mod.ScenarioError(f"{path} is a folder; allowed: a search TOML file") from None
+    except OSError as exc:
+        raise scenario_mod.ScenarioError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise scenario_mod.ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}); allowed: a "
+                                         "TOML file, which is UTF-8") from None
     except tomllib.TOMLDecodeError as exc:
         raise scenario_mod.ScenarioError(f"{path}: not valid TOML: {exc}") from None
     unknown = sorted(set(raw) - {"search", "objective", "parameters"})
     if unknown:
         raise scenario_mod.ScenarioError(f"{unknown[0]}: unknown table; allowed: search, objective, parameters")
     s = raw.get("search", {})
+    if not isinstance(s, dict):
+        raise scenario_mod.ScenarioError("search: expected a table")
+    s = {**s, **overrides}
     bad = sorted(set(s) - SEARCH_KEYS)
     if bad:
         raise scenario_mod.ScenarioError(f"search.{bad[0]}: unknown key; allowed: {', '.join(sorted(SEARCH_KEYS))}")
     if "scenario" not in s:
         raise scenario_mod.ScenarioError("search.scenario: missing (required)")
+    if not isinstance(s["scenario"], str):
+        raise scenario_mod.ScenarioError(f"search.scenario: expected a path string, got {s['scenario']!r}")
     base = scenario_mod.load(path.parent / s["scenario"])
 
     def need(key, kind, lo, hi, default):
         v = s.get(key, default)
         if not isinstance(v, kind) or isinstance(v, bool) or not (lo <= v <= hi):
-            raise scenario_mod.ScenarioError(f"search.{key}: {v!r} is out of range; allowed: [{lo}, {hi}]")
+            name = f"--{key} (search.{key})" if key in overrides else f"search.{key}"
+            raise scenario_mod.ScenarioError(f"{name}: {v!r} is out of range; allowed: [{lo}, {hi}]")
         return v
 
     params = []

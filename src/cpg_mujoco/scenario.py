@@ -237,6 +237,12 @@ def _cross_checks(d: dict) -> None:
             f"simulation.record_interval: {sim['record_interval']} is below simulation.timestep "
             f"{sim['timestep']}; allowed: [timestep, 1] s"
         )
+    if sim["duration"] < sim["record_interval"]:
+        raise ScenarioError(
+            f"simulation.duration: {sim['duration']:g} s is shorter than simulation.record_interval "
+            f"{sim['record_interval']:g} s (nothing would be recorded); allowed: "
+            f"[record_interval, 7200] s"
+        )
     for jt in JOINT_TYPES:
         lo, hi = d["passive"]["lower"][jt], d["passive"]["upper"][jt]
         if lo >= hi:
@@ -304,6 +310,13 @@ def _read_raw(path: Path, seen: tuple = ()) -> dict:
             raw = tomllib.load(fh)
     except FileNotFoundError:
         raise ScenarioError(f"scenario file not found: {path}") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path} is a folder; allowed: a scenario TOML file") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}); allowed: a TOML file, "
+                            "which is UTF-8") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     model = raw.get("body", {}).get("model") if isinstance(raw.get("body"), dict) else None
@@ -323,4 +336,6 @@ def load(path: str | Path) -> Scenario:
     try:
         return from_dict(_read_raw(path), path.resolve())
     except ScenarioError as exc:
+        if str(path.resolve()) in str(exc) or str(path) in str(exc):
+            raise
         raise ScenarioError(f"{path}: {exc}") from None

@@ -66,6 +66,8 @@ def _model_key(scenario: Scenario) -> tuple:
     path = scenario.resolve(scenario["body.model"])
     if not path.exists():
         raise ScenarioError(f"body.model: {path} does not exist")
+    if not path.is_file():
+        raise ScenarioError(f"body.model: {path} is not a file; allowed: an MJCF (XML) file")
     sim, ground, passive = scenario["simulation"], scenario["ground"], scenario["passive"]
     return (str(path), path.stat().st_mtime_ns, sim["timestep"], sim["integrator"],
             repr(sorted(ground.items())), repr(sorted(passive["damping"].items())),
@@ -82,7 +84,13 @@ def build_model(scenario: Scenario) -> Body:
     if body is None:
         if len(_COMPILED) >= 32:
             _COMPILED.pop(next(iter(_COMPILED)))
-        body = _COMPILED[key] = _compile(scenario)
+        try:
+            compiled = _compile(scenario)
+        except (ValueError, KeyError, OSError, UnicodeDecodeError) as exc:  # not this body's MJCF
+            first = " ".join(str(exc).split())[:160] or type(exc).__name__
+            raise ScenarioError(f"body.model: {key[0]} is not a usable MJCF model ({first}); "
+                                "allowed: models/biped_planar.xml or a model with its names") from None
+        body = _COMPILED[key] = compiled
     return Body(model=copy.copy(body.model), joint_qpos=body.joint_qpos.copy(),
                 joint_dof=body.joint_dof.copy(), sensor=dict(body.sensor),
                 foot_body=body.foot_body.copy(), foot_flat_angle=body.foot_flat_angle)
