@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from . import scenario as scenario_mod
+from ._proc import die_with
 from .objective import Objective, score, walk_terms
 from .rhythm import scenario_behaviour
 
@@ -242,11 +243,13 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
 
 
 class LocalEvaluator:
-    """Candidates split over local worker processes (each chunk one batch)."""
+    """Candidates split over local worker processes (each chunk one batch); the workers die
+    with this process, even when it is killed (cpg_mujoco._proc.die_with)."""
 
     def __init__(self, workers: int):
         self.workers = workers or os.cpu_count() or 1
-        self.pool = ProcessPoolExecutor(self.workers) if self.workers > 1 else None
+        self.pool = (ProcessPoolExecutor(self.workers, initializer=die_with,
+                                         initargs=(os.getpid(),)) if self.workers > 1 else None)
 
     def map(self, chunks, objective):
         if self.pool is None:
@@ -272,6 +275,7 @@ class DaskEvaluator:
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                         dashboard_address=None)
             self.client = Client(self.cluster)
+            self.client.register_plugin(_DieWithParent(os.getpid()))  # workers die with us
         self.workers = max(1, len(self.client.scheduler_info()["workers"]))
 
     def map(self, chunks, objective):
@@ -282,6 +286,23 @@ class DaskEvaluator:
         self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+
+
+def _DieWithParent(pid: int):
+    """A Dask worker plugin: each LocalCluster worker ends when the search process `pid` dies
+    (cpg_mujoco._proc.die_with). Built here because distributed is an optional dependency."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class DieWithParent(WorkerPlugin):
+        name = "cpg-walk-die-with-parent"
+
+        def __init__(self, pid: int):
+            self.pid = pid
+
+        def setup(self, worker):
+            die_with(self.pid)
+
+    return DieWithParent(pid)
 
 
 def make_evaluator(cfg: SearchConfig):

@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 from . import __version__
+from ._proc import pid_alive
 from .analysis import gait_metrics
 from .figures import write_panels
 from .simulation import Simulation
@@ -91,19 +92,6 @@ def check_output_file(out: str | Path, arg: str = "--out", suffixes: tuple = ())
     _check_creatable(out.parent, arg, out)
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:  # a zombie is dead for our purpose
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except (OSError, IndexError):
-        return True
-
-
 def remove_stale(out: Path, log=None) -> list[Path]:
     """Remove the hidden partial (and old) folders that killed writes to `out` left beside it:
     ``.NAME.partial-PID-*`` / ``.NAME.old-PID`` whose process is gone (an old one only while
@@ -118,7 +106,7 @@ def remove_stale(out: Path, log=None) -> list[Path]:
         if not m or not p.is_dir() or p.is_symlink():
             continue
         pid = m.group(2)
-        if pid is not None and _pid_alive(int(pid)) and int(pid) != os.getpid():
+        if pid is not None and pid_alive(int(pid)) and int(pid) != os.getpid():
             continue  # a write in progress elsewhere
         if m.group(1) == "old" and (pid is None or not out.exists()):
             continue  # without NAME itself, an old folder is the only copy of that bundle
