@@ -75,3 +75,23 @@ def test_memory_estimate_refuses_a_run_memory_cannot_hold(flat, monkeypatch):
     R = sim.recording
     assert recording_bytes(1, R.qpos.shape[1], R.qpos.shape[2], R.qvel.shape[2]) == sum(
         a.nbytes for a in R.as_tuple()[2:])
+
+
+@pytest.mark.parametrize("extra,what", [
+    ('[simulation]\ntimestep = 0.01\nrecord_interval = 0.01\n'
+     '[neurons]\ntau = { trunk = 0.001, hip = 0.001, knee = 0.001, ankle = 0.001 }\n', "neuron_state"),
+    ('[simulation]\nintegrator = "Euler"\n'
+     '[passive]\nstiffness = { trunk = 1e6, hip = 1e6, knee = 1e6, ankle = 1e6 }\n', "joint_speed"),
+    ('[torques]\ngain = { trunk = 1e4, hip = 1e4, knee = 1e4, ankle = 1e4 }\n'
+     'limit = { trunk = 1e4, hip = 1e4, knee = 1e4, ankle = 1e4 }\n', "joint_speed"),
+])
+def test_cli_reports_a_blow_up_as_diverged_exit_3(tmp_path, capsys, extra, what):
+    from cpg_mujoco import cli
+
+    p = tmp_path / "blow_up.toml"
+    p.write_text(f'base = "{FLAT_WALK.as_posix()}"\n{extra}')
+    code = cli.main(["run", str(p), "--out", str(tmp_path / "run"), "--duration", "1", "--quiet",
+                     "--no-figures"])
+    err = capsys.readouterr().err
+    print(f"\n| {extra.splitlines()[-1]} | {code} | {err.strip()} |")
+    assert code == 3 and "diverged at t = " in err and f"divergence.{what}" in err
