@@ -1,6 +1,8 @@
 """Scenario files: the whole model, controller and run length in one TOML file, validated on load.
 
-Every key is required (no model number lives in code); a scenario may name a ``base`` scenario
+Every key is required (no model number lives in code), except the numerical safety bounds of
+``[divergence]``, which have documented defaults (`DEFAULTS`) so files written before the table
+existed still load; a scenario may name a ``base`` scenario
 whose values it overrides key by key, which is how two scenarios are kept identical in every value
 but one. scenarios/README.md documents each key; `SCHEMA` below is the machine-checked form.
 """
@@ -32,6 +34,7 @@ class Spec:
     choices: tuple = ()
     length: int = 0
     open_lo: bool = False  # lo itself not allowed
+    default: Any = None  # only for the few keys that may be omitted (see DEFAULTS)
 
     def describe(self) -> str:
         if self.kind == "choice":
@@ -52,8 +55,8 @@ class Spec:
         return f"{shape}{rng}{unit}"
 
 
-def _f(lo=-INF, hi=INF, unit="", open_lo=False):
-    return Spec("float", lo, hi, unit, open_lo=open_lo)
+def _f(lo=-INF, hi=INF, unit="", open_lo=False, default=None):
+    return Spec("float", lo, hi, unit, open_lo=open_lo, default=default)
 
 
 POS = dict(lo=0.0, open_lo=True)
@@ -130,7 +133,15 @@ SCHEMA: dict[str, Any] = {
         "clearance": _f(-0.2, 0.5, "m"),
     },
     "fall": {"pelvis_height": _f(0.0, 2.0, "m"), "trunk_tilt": _f(1.0, 180.0, "deg")},
+    # Bounds of a physically possible state: beyond them a run ends as "diverged", not as a fall
+    # (docs/model.md, "Falls and divergence", gives the reasons for the defaults).
+    "divergence": {
+        "joint_speed": _f(unit="rad/s", hi=1e6, default=200.0, **POS),
+        "cog_speed": _f(unit="m/s", hi=1e4, default=15.0, **POS),
+        "neuron_state": _f(hi=1e12, default=1e4, **POS),
+    },
 }
+DEFAULTS = {"divergence." + k: spec.default for k, spec in SCHEMA["divergence"].items()}
 
 
 def _check_number(key: str, value: Any, spec: Spec) -> float:
@@ -194,7 +205,14 @@ def _validate(data: dict, schema: dict, prefix: str = "") -> dict:
     for name, spec in schema.items():
         key = prefix + name
         if name not in data:
-            raise ScenarioError(f"{key}: missing (required)")
+            if isinstance(spec, dict) and all(getattr(v, "default", None) is not None
+                                              for v in spec.values()):
+                data = {**data, name: {}}  # a table of defaults may be left out whole
+            elif isinstance(spec, Spec) and spec.default is not None:
+                out[name] = spec.default
+                continue
+            else:
+                raise ScenarioError(f"{key}: missing (required)")
         if isinstance(spec, dict):
             out[name] = _validate(data[name], spec, key + ".")
         else:
@@ -218,6 +236,12 @@ def _cross_checks(d: dict) -> None:
         raise ScenarioError(
             f"simulation.record_interval: {sim['record_interval']} is below simulation.timestep "
             f"{sim['timestep']}; allowed: [timestep, 1] s"
+        )
+    if sim["duration"] < sim["record_interval"]:
+        raise ScenarioError(
+            f"simulation.duration: {sim['duration']:g} s is shorter than simulation.record_interval "
+            f"{sim['record_interval']:g} s (nothing would be recorded); allowed: "
+            f"[record_interval, 7200] s"
         )
     for jt in JOINT_TYPES:
         lo, hi = d["passive"]["lower"][jt], d["passive"]["upper"][jt]
@@ -286,6 +310,13 @@ def _read_raw(path: Path, seen: tuple = ()) -> dict:
             raw = tomllib.load(fh)
     except FileNotFoundError:
         raise ScenarioError(f"scenario file not found: {path}") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path} is a folder; allowed: a scenario TOML file") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}); allowed: a TOML file, "
+                            "which is UTF-8") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     model = raw.get("body", {}).get("model") if isinstance(raw.get("body"), dict) else None
@@ -305,4 +336,6 @@ def load(path: str | Path) -> Scenario:
     try:
         return from_dict(_read_raw(path), path.resolve())
     except ScenarioError as exc:
+        if str(path.resolve()) in str(exc) or str(path) in str(exc):
+            raise
         raise ScenarioError(f"{path}: {exc}") from None
