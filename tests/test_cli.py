@@ -20,14 +20,20 @@ def test_cli_writes_a_complete_bundle(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == sorted(BUNDLE_FILES)
     m = json.loads((out / "metrics.json").read_text())
     for key in ("distance", "fell", "fall_time", "fall_distance", "fall_cause", "mean_speed",
-                "stride_length", "cadence", "stride_period", "stance_fraction"):
+                "stride_length", "cadence", "stride_period", "stance_fraction",
+                "stride_period_steady", "steady_after", "effort"):
         assert key in m
+    assert m["rhythm_generator"]["oscillates"] is True  # Taga's values: an oscillating network
+    assert set(m["scorecard"]["features"]) >= {"stance_fraction", "peak_vertical_force",
+                                               "swing_knee_flexion", "torque_at_ceiling"}
+    assert m["scorecard"]["unmeasured"] == len(m["scorecard"]["features"])  # 0.3 s: no strides
+    assert set(m["stability_activity"]) >= {"at_clip_fraction", "brake_clipped_fraction"}
     tr = np.load(out / "trajectory.npz")
     for key in ("time", "qpos", "qvel", "u", "v", "y", "global_state", "torque_active",
                 "torque_passive", "torque_stability", "torque_applied", "cog", "cog_velocity", "tau_s"):
         assert key in tr.files
     assert len(tr["time"]) == len(tr["qpos"]) > 10
-    for png in ("stick.png", "neurons.png", "phase.png", "tau_s.png"):
+    for png in ("stick.png", "neurons.png", "phase.png", "tau_s.png", "scorecard.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # no leftovers beside the bundle
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
