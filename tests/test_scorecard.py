@@ -139,3 +139,14 @@ def test_the_objective_rejects_a_network_that_does_not_oscillate(flat):
     assert s_still == REJECTED and "does not oscillate" in t_still["rejected"]
     assert s_osc > REJECTED and t_osc["on"]["scorecard"] == pytest.approx(
         obj.feature_cap * len(scorecard.norms()["features"]))
+
+
+def test_an_idle_stability_controller_is_penalised():
+    from cpg_mujoco.objective import Objective, score
+
+    on = dict(diverged=False, duration=20.0, distance=20.0, speed=1.0, upright=0.0, stride_cv=0.0,
+              stance=0.6, fell=False, tau_s_idle=0.0)
+    obj = Objective(duration=20.0, tau_s_idle=3.0)
+    active = score(obj, on)
+    assert score(obj, dict(on, tau_s_idle=2.0)) == pytest.approx(active - 6.0)
+    assert score(obj, dict(on, tau_s_idle=None)) == pytest.approx(active - 6.0)  # unmeasured

@@ -36,6 +36,9 @@ with blocks that no longer do their job):
     - w_tau_s * (fraction of time tau_s sits at 0 or tau_s_max
                  + fraction of braking time the ankle's ceiling clips the brake), after
                  `tau_s_skip` s (eq. 5 must act; unmeasured: 2)
+    - w_tau_s_idle * (1 if the brake is never on + 1 if eq. 5 never changes tau_s), after
+                 `tau_s_skip` s: an adaptive controller that never brakes or never adapts is not
+                 the paper's (its Fig. 4d shows tau_s changing; unmeasured: 2)
 With `require_oscillation = true` a candidate whose isolated rhythm generator (no feedback, no
 body: cpg_mujoco.rhythm.isolated_behaviour) does not oscillate is rejected (score -1e3): the
 walker's rhythm must come from its CPG, not from reflexes alone.
@@ -78,6 +81,7 @@ class Objective:
     effort_reference: float = 1.0e4
     tau_s: float = 0.0
     tau_s_skip: float = 10.0
+    tau_s_idle: float = 0.0
     require_oscillation: bool = False
 
     @classmethod
@@ -127,10 +131,13 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         terms["scorecard_failed"] = [f for f, r in card["features"].items() if r["passed"] is not True]
     if obj is not None and obj.effort > 0:
         terms["effort"] = scorecard_mod.effort(traj, obj.scorecard_skip)
-    if obj is not None and obj.tau_s > 0:
+    if obj is not None and (obj.tau_s > 0 or obj.tau_s_idle > 0):
         act = stability_activity(traj, sc, obj.tau_s_skip)
-        terms["tau_s_clip"] = (None if act["at_clip_fraction"] is None
-                               else act["at_clip_fraction"] + act["brake_clipped_fraction"])
+        measured = act["at_clip_fraction"] is not None
+        terms["tau_s_clip"] = (act["at_clip_fraction"] + act["brake_clipped_fraction"]
+                               if measured else None)
+        terms["tau_s_idle"] = (float(act["brake_on_fraction"] == 0.0)
+                               + float(act["changes_per_second"] == 0.0) if measured else None)
     return terms
 
 
@@ -154,6 +161,9 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     if obj.tau_s > 0:
         c = on["tau_s_clip"]
         s -= obj.tau_s * (2.0 if c is None else c)
+    if obj.tau_s_idle > 0:
+        c = on["tau_s_idle"]
+        s -= obj.tau_s_idle * (2.0 if c is None else c)
     if obj.pair and off is not None:
         d = off["distance"]
         s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d))
