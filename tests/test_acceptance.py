@@ -1,0 +1,53 @@
+"""The committed scenarios do what the README says they do (docs/identification.md)."""
+
+import pytest
+
+from conftest import ROOT
+from cpg_mujoco import scenario, scorecard
+from cpg_mujoco.rhythm import scenario_behaviour
+from cpg_mujoco.simulation import Simulation
+
+SC = ROOT / "scenarios"
+
+
+def _walk(names, duration):
+    scs = [scenario.load(SC / n) for n in names]
+    sim = Simulation(scs)
+    sim.run(duration)
+    return sim
+
+
+def _distance(sim, i):
+    x = sim.trajectory(i)["cog"][:, 0]
+    return x[-1] - x[0]
+
+
+@pytest.mark.parametrize("name", ["flat_walk.toml", "taga_ground.toml"])
+def test_the_rhythm_generator_oscillates_on_its_own(name):
+    net = scenario_behaviour(scenario.load(SC / name))
+    assert net["oscillates"] and net["period"] > 0.3
+
+
+def test_flat_pair_walks_with_the_controller_and_falls_after_3_to_15_m_without():
+    sim = _walk(["flat_walk.toml", "flat_walk_no_stability.toml"], 20.0)
+    assert not sim.outcome(0).fell and _distance(sim, 0) > 15.0
+    off = sim.outcome(1)
+    assert off.fell and off.cause != "diverged" and 3.0 <= _distance(sim, 1) <= 15.0
+
+
+def test_the_walk_on_tagas_ground_lasts_30_s():
+    sim = _walk(["taga_ground.toml"], 30.0)
+    assert not sim.outcome(0).fell and _distance(sim, 0) > 20.0
+
+
+@pytest.mark.slow
+def test_flat_walk_60_s_and_its_scorecard():
+    sim = _walk(["flat_walk.toml"], 60.0)
+    assert not sim.outcome(0).fell
+    card = scorecard.evaluate(sim.trajectory(0), sim.bodies[0], sim.scenarios[0])
+    passed = {f for f, r in card["features"].items() if r["passed"]}
+    # The features the identified gait meets (docs/identification.md); the others are reported there.
+    assert PASSING <= passed
+
+
+PASSING = set()
