@@ -142,23 +142,41 @@ def _identify(args) -> int:
 
 def _render(args) -> int:
     from .recorder import check_output_file
-    from .render import RenderUnavailable, render
+    from .render import FORMATS, RenderUnavailable, render
 
+    check_output_file(args.out, suffixes=tuple(FORMATS))
+    if args.end is not None and args.end <= args.start:
+        raise UsageError(f"--end {args.end:g} is not after --start {args.start:g}; allowed: "
+                         "--start < --end")
+    length = 0.0  # the longest run shown, s
     for src in (args.source, args.compare):
         if src is not None:
             sc = _load_source(src, args.duration)
             if sc is not None:
                 _memory(args, 1, sc, None)
-    check_output_file(args.out, suffixes=(".mp4",))
+                length = max(length, sc["simulation.duration"])
+            else:
+                length = max(length, _bundle_duration(src))
+    if args.start >= length:
+        raise UsageError(f"--start {args.start:g} is not before the end of the run "
+                         f"({length:g} s); allowed: 0 <= --start < {length:g}")
     try:
         n = render(args.source, args.out, compare=args.compare, fps=args.fps, width=args.width,
                    height=args.height, show_overlay=not args.no_overlay, duration=args.duration,
-                   progress=not args.quiet)
+                   progress=not args.quiet, start=args.start, end=args.end, workers=args.workers,
+                   shadows=not args.no_shadow)
     except RenderUnavailable as exc:
         print(f"cpg-walk: cannot render: {exc}", file=sys.stderr)
         return 4
     print(f"wrote {n} frames at {args.fps:g} fps to {args.out}")
     return 0
+
+
+def _bundle_duration(path) -> float:
+    """The last recorded time of a bundle (metrics.json's duration)."""
+    import json
+
+    return float(json.loads((Path(path) / "metrics.json").read_text())["duration"])
 
 
 def _compare(args) -> int:
@@ -324,16 +342,24 @@ def main(argv=None) -> int:
     s.add_argument("--generations", type=_number(int, 1, 100000), help="override search.generations")
     s.add_argument("--memory-limit", **mem)
     s.set_defaults(func=_identify)
-    v = sub.add_parser("render", help="headless MP4 of a run (bundle folder or scenario file)")
+    v = sub.add_parser("render", help="headless video (MP4, WebM or GIF) of a run (bundle folder "
+                       "or scenario file)")
     v.add_argument("source", help="result bundle folder, or a scenario file to simulate")
-    v.add_argument("--out", required=True, help="video file (.mp4)")
+    v.add_argument("--out", required=True, help="video file (.mp4, .webm or .gif)")
     v.add_argument("--compare", help="a second bundle or scenario, shown side by side")
     v.add_argument("--fps", type=_number(float, 1.0, 240.0), default=30.0)
     v.add_argument("--width", type=_number(int, 16, 8192), default=640)
     v.add_argument("--height", type=_number(int, 16, 8192), default=480)
     v.add_argument("--duration", type=pos, help="simulated seconds, when rendering a scenario")
     v.add_argument("--memory-limit", **mem)
+    v.add_argument("--start", type=_number(float, 0.0), default=0.0,
+                   help="first simulated second shown (default 0)")
+    v.add_argument("--end", type=pos, help="last simulated second shown (default: the end)")
+    v.add_argument("--workers", type=_number(int, 1, 64), default=2,
+                   help="render processes (default 2)")
     v.add_argument("--no-overlay", action="store_true", help="no time/state/velocity/tau_s text")
+    v.add_argument("--no-shadow", action="store_true",
+                   help="no shadow: the cheapest frame (render/README.md)")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=_render)
     c = sub.add_parser("compare", help="the analytic model of eq. 1 against MuJoCo")
