@@ -286,7 +286,7 @@ def _figure(args) -> int:
         title = (f"{state} stability controller ({sc['meta.name']}): "
                  + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
                     else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s"))
-        pairs.append((title, build_model(sc), traj))
+        pairs.append((title, build_model(sc), traj, sc))
     paper_figure(pairs, Path(args.out))
     print(f"figure in {args.out}")
     return 0

@@ -1,5 +1,11 @@
-"""The paper's four panels of a run: (a) stick figure, (b) neuron outputs, (c) thigh, shank and
-foot phase portraits, (d) the stability-controller torque tau_s over time."""
+"""The paper's four panels of a run (Ni, Hiramatsu & Kato, Figs. 3, 4 and 6; Taga 1995's style):
+(a) stick figure of a few strides drawn where they happened, on the terrain, with a whole-run
+overview below it, (b) neuron outputs, (c) thigh, shank and foot phase portraits coloured by
+time, (d) the stability-controller torque tau_s over time (marked "controller off" without it).
+
+Speed (a warm 60 s `cpg-walk run` draws all of them): each stick figure set is one
+LineCollection per colour, phase portraits are thinned to PHASE_STEP, and the layouts are fixed
+margins (matplotlib's tight_layout measured 0.23 s per figure)."""
 
 from __future__ import annotations
 
@@ -11,11 +17,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
-from .analysis import paper_angles  # noqa: E402
+from .analysis import contacts, paper_angles, strikes  # noqa: E402
 from .body import Body  # noqa: E402
 
 PAIR_NAMES = ("trunk", "R hip", "L hip", "R knee", "L knee", "R ankle", "L ankle")
+RIGHT, LEFT, TRUNK = "tab:red", "tab:blue", "0.3"  # the model's leg materials are red / blue too
+WINDOW_STRIDES = 3  # strides in panel (a): the last ones of the run (a fall shows)
+STICK_EVERY = 0.05  # s between stick figures in the window
+PNG = {"compress_level": 1}  # zlib level: 3x faster than PIL's 6, files about 1.3x larger
+PHASE_STEP = 0.01  # s between points of a phase portrait (the same picture as every 2 ms sample)
 
 
 def stick_points(body: Body, qpos: np.ndarray) -> dict:
@@ -25,39 +38,124 @@ def stick_points(body: Body, qpos: np.ndarray) -> dict:
     out = {k: [] for k in ("top", "lumbar", "hip_r", "hip_l", "knee_r", "knee_l", "ankle_r",
                            "ankle_l", "heel_r", "heel_l", "toe_r", "toe_l")}
     hat = m.body("hat").id
+    ids = {f"{seg}_{s}": m.body(f"{b}_{s}").id for s in "rl"
+           for seg, b in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot"))}
+    sites = {f"{p}_{s}": m.site(f"{p}_{s}").id for s in "rl" for p in ("heel", "toe")}
     for q in qpos:
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
         up = d.xmat[hat].reshape(3, 3)[:, 2]
-        pts = {
-            "top": d.xpos[hat] + 0.61 * up, "lumbar": d.xpos[hat],
-            "hip_r": d.xpos[m.body("thigh_r").id], "hip_l": d.xpos[m.body("thigh_l").id],
-            "knee_r": d.xpos[m.body("shank_r").id], "knee_l": d.xpos[m.body("shank_l").id],
-            "ankle_r": d.xpos[m.body("foot_r").id], "ankle_l": d.xpos[m.body("foot_l").id],
-            "heel_r": d.site_xpos[m.site("heel_r").id], "heel_l": d.site_xpos[m.site("heel_l").id],
-            "toe_r": d.site_xpos[m.site("toe_r").id], "toe_l": d.site_xpos[m.site("toe_l").id],
-        }
-        for k, p in pts.items():
-            out[k].append(p[[0, 2]].copy())
-    return {k: np.array(v) for k, v in out.items()}
+        out["top"].append((d.xpos[hat] + 0.61 * up)[[0, 2]])
+        out["lumbar"].append(d.xpos[hat][[0, 2]].copy())
+        for k, i in ids.items():
+            out[k].append(d.xpos[i][[0, 2]].copy())
+        for k, i in sites.items():
+            out[k].append(d.site_xpos[i][[0, 2]].copy())
+    return {k: np.array(v).reshape(-1, 2) for k, v in out.items()}
 
 
-def panel_stick(ax, body: Body, traj: dict, every: float = 0.1) -> None:
+def stride_window(traj: dict, strides: int = WINDOW_STRIDES) -> tuple[float, float]:
+    """(t0, t1) of panel (a): from the right heel strike `strides` strides before the end of the
+    run to its end; the last 3 s when the run has fewer strides."""
     t = traj["time"]
-    step = max(1, int(round(every / (t[1] - t[0])))) if len(t) > 1 else 1
-    p = stick_points(body, traj["qpos"][::step])
-    for k in range(len(p["top"])):
-        for side, color in (("l", "tab:blue"), ("r", "tab:red")):
-            chain = np.array([p[f"hip_{side}"][k], p[f"knee_{side}"][k], p[f"ankle_{side}"][k],
-                              p[f"heel_{side}"][k], p[f"toe_{side}"][k], p[f"ankle_{side}"][k]])
-            ax.plot(chain[:, 0], chain[:, 1], color=color, lw=0.6)
-        trunk = np.array([p["hip_r"][k], p["lumbar"][k], p["top"][k]])
-        ax.plot(trunk[:, 0], trunk[:, 1], color="0.3", lw=0.6)
-    ax.axhline(0.0, color="k", lw=0.8)
+    if len(t) == 0:
+        return 0.0, 0.0
+    right, _ = contacts(traj["global_state"])
+    rs = strikes(right, t)
+    t1 = float(t[-1])
+    if len(rs) > strides:
+        return float(t[rs[-strides - 1]]), t1
+    return max(0.0, t1 - 3.0), t1
+
+
+def terrain_profile(scenario, x0: float, x1: float) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of the walking surface between x0 and x1: flat, or the stairs' risers and treads
+    (cpg_mujoco.environment's h(x))."""
+    if scenario is None or scenario["ground.terrain"] != "stairs":
+        return np.array([x0, x1]), np.zeros(2)
+    st = scenario["ground.stairs"]
+    edges = st["start_x"] + st["tread"] * np.arange(st["count"])
+    edges = edges[(edges > x0) & (edges < x1)]
+    xs = np.concatenate([[x0], np.repeat(edges, 2), [x1]])
+
+    def h(x):
+        k = np.floor((x - st["start_x"]) / st["tread"]) + 1.0
+        return np.where(x < st["start_x"], 0.0, np.minimum(k, st["count"]) * st["rise"])
+
+    zs = np.concatenate([[h(x0)], np.ravel([[h(e - 1e-9), h(e + 1e-9)] for e in edges]), [h(x1)]])
+    return xs, zs
+
+
+def _draw_terrain(ax, scenario, x0: float, x1: float) -> None:
+    xs, zs = terrain_profile(scenario, x0, x1)
+    ax.fill_between(xs, zs, min(zs.min(), 0.0) - 0.08, color="0.85", lw=0, zorder=0)
+    ax.plot(xs, zs, color="k", lw=0.8, zorder=1)
+
+
+def _legend(ax, **kw) -> None:
+    handles = [Line2D([], [], color=RIGHT, label="right leg"),
+               Line2D([], [], color=LEFT, label="left leg"),
+               Line2D([], [], color=TRUNK, label="trunk and head")]
+    ax.legend(handles=handles, fontsize=7, frameon=False, **kw)
+
+
+def panel_stick(ax, body: Body, traj: dict, every: float = STICK_EVERY, window=None,
+                scenario=None) -> tuple[float, float]:
+    """(a) stick figures every `every` s within `window` (default: stride_window), drawn at their
+    positions on the terrain, with equal axes; returns the window."""
+    t = traj["time"]
+    t0, t1 = window if window is not None else stride_window(traj)
+    dt = t[1] - t[0] if len(t) > 1 else 1.0
+    step = max(1, int(round(every / dt)))
+    sel = np.flatnonzero((t >= t0 - 1e-9) & (t <= t1 + 1e-9))[::step]
+    p = stick_points(body, traj["qpos"][sel])
+    segs = {}
+    for side in "lr":
+        chain = np.stack([p[f"{j}_{side}"] for j in ("hip", "knee", "ankle", "heel", "toe",
+                                                     "ankle")], axis=1)
+        segs[side] = np.stack([chain[:, :-1], chain[:, 1:]], axis=2).reshape(-1, 2, 2)
+    trunk = np.stack([(p["hip_r"] + p["hip_l"]) / 2, p["lumbar"], p["top"]], axis=1)
+    segs["t"] = np.stack([trunk[:, :-1], trunk[:, 1:]], axis=2).reshape(-1, 2, 2)
+    for key, color in (("l", LEFT), ("t", TRUNK), ("r", RIGHT)):  # right leg in front
+        ax.add_collection(LineCollection(segs[key], colors=color, lw=0.6))
+    allp = np.concatenate([v for v in p.values()]) if len(sel) else np.zeros((1, 2))
+    x0, x1 = float(allp[:, 0].min()) - 0.2, float(allp[:, 0].max()) + 0.2
+    _draw_terrain(ax, scenario, x0, x1)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(min(0.0, float(allp[:, 1].min())) - 0.08, float(allp[:, 1].max()) + 0.1)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
-    ax.set_title(f"(a) stick figure, every {every:g} s")
+    ax.set_title(f"(a) stick figure every {every:g} s, t = {t0:.1f} to {t1:.1f} s", fontsize=10)
+    _legend(ax, loc="upper left", ncols=3)
+    return t0, t1
+
+
+def panel_overview(ax, traj: dict, window, scenario=None) -> None:
+    """The whole run: the COG path over the terrain, each heel strike as a tick on the ground
+    (right red, left blue) and the window of panel (a) shaded."""
+    t, cog = traj["time"], traj["cog"]
+    x, z = cog[:, 0], cog[:, 1]
+    x0, x1 = float(min(x.min(), 0.0)) - 0.3, float(x.max()) + 0.5
+    _draw_terrain(ax, scenario, x0, x1)
+    ax.plot(x, z, color="k", lw=0.7, label="COG height")
+    right, left = contacts(traj["global_state"])
+    top = float(z.max())
+    for on, color, name in ((right, RIGHT, "right"), (left, LEFT, "left")):
+        idx = strikes(on, t)
+        xs, zs = terrain_profile(scenario, x0, x1)
+        ground = np.interp(x[idx], xs, zs) if len(idx) else np.zeros(0)
+        ax.plot(x[idx], ground + (0.06 if name == "right" else 0.02), "|", color=color, ms=5,
+                label=f"{name} heel strikes")
+    i0, i1 = np.searchsorted(t, window[0]), min(np.searchsorted(t, window[1]), len(t) - 1)
+    ax.axvspan(x[i0:i1 + 1].min(), x[i0:i1 + 1].max(), color="tab:orange", alpha=0.2, lw=0,
+               label="window of (a)")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(-0.1, top + 0.15)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title(f"whole run: {float(x[-1] - x[0]):.1f} m in {float(t[-1]):.1f} s", fontsize=10)
+    ax.legend(fontsize=7, frameon=False, loc="center left", bbox_to_anchor=(0.0, 0.45), ncols=4)
 
 
 def panel_neurons(ax, traj: dict) -> None:
@@ -65,85 +163,122 @@ def panel_neurons(ax, traj: dict) -> None:
     scale = max(float(y.max()), 1e-9)
     for k in range(7):
         off = 2.2 * (6 - k)
-        ax.plot(t, off + y[:, 2 * k] / scale, color="tab:red", lw=0.7)
-        ax.plot(t, off + y[:, 2 * k + 1] / scale, color="tab:blue", lw=0.7)
+        ax.plot(t, off + y[:, 2 * k] / scale, color=RIGHT, lw=0.7)
+        ax.plot(t, off + y[:, 2 * k + 1] / scale, color=LEFT, lw=0.7)
     ax.set_yticks([2.2 * (6 - k) + 0.5 for k in range(7)], PAIR_NAMES)
     ax.set_xlabel("time (s)")
     ax.set_title(f"(b) neuron outputs y (red flexor, blue extensor; max {scale:.2g})")
 
 
-def panel_phase(axes, body: Body, traj: dict) -> None:
-    th, dth = paper_angles(traj["qpos"], traj["qvel"], body.joint_qpos, body.joint_dof,
-                           body.foot_flat_angle)
-    n = len(th)
-    colors = plt.cm.viridis(np.linspace(0, 1, max(n - 1, 1)))
+def panel_phase(axes, body: Body, traj: dict, fig=None, cbar_ax=None) -> None:
+    """(c) right-leg thigh, shank and foot angle against its rate, points PHASE_STEP apart,
+    coloured by time with a colour bar (on `cbar_ax`, or beside `axes` when fig is given)."""
+    t = traj["time"]
+    dt = t[1] - t[0] if len(t) > 1 else 1.0
+    step = max(1, int(round(PHASE_STEP / dt)))
+    th, dth = paper_angles(traj["qpos"][::step], traj["qvel"][::step], body.joint_qpos,
+                           body.joint_dof, body.foot_flat_angle)
+    ts = t[::step]
+    norm = matplotlib.colors.Normalize(float(ts[0]) if len(ts) else 0.0,
+                                       float(ts[-1]) if len(ts) > 1 else 1.0)
     for ax, k, name in zip(axes, (2, 4, 6), ("thigh th3", "shank th5", "foot th7")):
         pts = np.stack([th[:, k], dth[:, k]], axis=1)
-        if n > 1:
-            from matplotlib.collections import LineCollection
-
-            segs = np.stack([pts[:-1], pts[1:]], axis=1)
-            ax.add_collection(LineCollection(segs, colors=colors, lw=0.5))
+        if len(pts) > 1:
+            lc = LineCollection(np.stack([pts[:-1], pts[1:]], axis=1), cmap="viridis", norm=norm,
+                                lw=0.5)
+            lc.set_array(ts[:-1])
+            ax.add_collection(lc)
             ax.autoscale()
         ax.set_xlabel(f"{name} (rad)")
-        ax.set_ylabel("rate (rad/s)")
-    axes[0].set_title("(c) right-leg phase portraits (colour: time)")
+        ax.set_ylabel(f"d{name.split()[1]}/dt (rad/s)")
+        ax.set_title(name.split()[0], loc="left", fontsize=10)
+    if fig is not None:
+        sm = matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis")
+        cb = fig.colorbar(sm, cax=cbar_ax) if cbar_ax is not None else fig.colorbar(sm, ax=axes)
+        cb.set_label("time (s)")
 
 
-def panel_tau_s(ax, traj: dict) -> None:
-    ax.plot(traj["time"], traj["tau_s"], color="k", lw=1.0, label="tau_s")
+def panel_tau_s(ax, traj: dict, enabled: bool = True) -> None:
+    """(d) tau_s and the predicted mean COG velocity v_p over time; with the controller off a
+    note instead (tau_s is then no quantity of the run)."""
+    if not enabled:
+        ax.text(0.5, 0.5, "stability controller off (stability.enabled = false): no tau_s",
+                transform=ax.transAxes, ha="center", va="center", fontsize=11, color="0.35")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title("(d) stability torque tau_s: controller off")
+        return
+    ax.plot(traj["time"], traj["tau_s"], color="k", lw=1.0)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("tau_s (N m)")
     vp = traj["v_p"]
     if np.isfinite(vp).any():
         ax2 = ax.twinx()
         ax2.plot(traj["time"], vp, color="tab:green", lw=0.7)
-        ax2.set_ylabel("predicted mean COG velocity v_p (m/s)", color="tab:green")
-    ax.set_title("(d) stability torque magnitude tau_s")
+        ax2.set_ylabel("predicted mean COG\nvelocity v_p (m/s)", color="tab:green")
+    ax.set_title("(d) stability torque magnitude tau_s (black) and v_p (green)")
 
 
-def write_panels(body: Body, traj: dict, out_dir: Path, title: str) -> list[str]:
-    """Write the four panels as stick.png, neurons.png, phase.png, tau_s.png; return the names."""
+def write_panels(body: Body, traj: dict, out_dir: Path, title: str, scenario=None) -> list[str]:
+    """Write the four panels as stick.png, neurons.png, phase.png, tau_s.png; return the names.
+    `scenario` gives the terrain and whether the controller is on (on, when None)."""
     out_dir = Path(out_dir)
+    enabled = True if scenario is None else bool(scenario["stability.enabled"])
     names = []
-    fig, ax = plt.subplots(figsize=(12, 3.5))
-    panel_stick(ax, body, traj)
+    fig = plt.figure(figsize=(12, 6.5))
+    grid = fig.add_gridspec(2, 1, height_ratios=[2.3, 1.0], left=0.06, right=0.98, bottom=0.08,
+                            top=0.9, hspace=0.3)
+    ax = fig.add_subplot(grid[0])
+    window = panel_stick(ax, body, traj, scenario=scenario)
+    panel_overview(fig.add_subplot(grid[1]), traj, window, scenario)
     fig.suptitle(title)
     names.append(_save(fig, out_dir / "stick.png"))
     fig, ax = plt.subplots(figsize=(10, 6))
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.08, top=0.88)
     panel_neurons(ax, traj)
     fig.suptitle(title)
     names.append(_save(fig, out_dir / "neurons.png"))
-    fig, axes = plt.subplots(1, 3, figsize=(12, 4))
-    panel_phase(axes, body, traj)
-    fig.suptitle(title)
+    fig = plt.figure(figsize=(13, 4.2))
+    grid = fig.add_gridspec(1, 4, width_ratios=[1, 1, 1, 0.05], left=0.06, right=0.94,
+                            bottom=0.14, top=0.83, wspace=0.3)
+    axes = [fig.add_subplot(grid[0, k]) for k in range(3)]
+    panel_phase(axes, body, traj, fig, fig.add_subplot(grid[0, 3]))
+    fig.suptitle(f"{title}\n(c) right-leg phase portraits, colour: time")
     names.append(_save(fig, out_dir / "phase.png"))
     fig, ax = plt.subplots(figsize=(10, 3.5))
-    panel_tau_s(ax, traj)
+    fig.subplots_adjust(left=0.08, right=0.9, bottom=0.15, top=0.8)
+    panel_tau_s(ax, traj, enabled)
     fig.suptitle(title)
     names.append(_save(fig, out_dir / "tau_s.png"))
     return names
 
 
-def _save(fig, path: Path) -> str:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+def _save(fig, path: Path, tight: bool = False) -> str:
+    if tight:
+        fig.tight_layout()
+    fig.savefig(path, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
-    return path.name
+    return Path(path).name
 
 
-def paper_figure(pairs: list[tuple[str, Body, dict]], out: Path) -> None:
+def paper_figure(pairs: list[tuple], out: Path) -> None:
     """The paper's Fig. 3 / Fig. 4 layout, one column per run (e.g. without and with the
-    stability controller): (a) stick figure, (b) neuron outputs, (c) phase portraits, (d) tau_s."""
+    stability controller): (a) stick figure, (b) neuron outputs, (c) phase portraits, (d) tau_s.
+    `pairs`: (title, body, trajectory[, scenario]) per column."""
     n = len(pairs)
-    fig = plt.figure(figsize=(8 * n, 16))
-    grid = fig.add_gridspec(4, 3 * n, height_ratios=[1.0, 1.6, 1.0, 0.8])
-    for col, (title, body, traj) in enumerate(pairs):
-        c0 = 3 * col
-        ax = fig.add_subplot(grid[0, c0:c0 + 3])
-        panel_stick(ax, body, traj, every=max(0.1, float(traj["time"][-1]) / 60))
-        ax.set_title(f"{title}\n(a) stick figure")
-        panel_neurons(fig.add_subplot(grid[1, c0:c0 + 3]), traj)
-        panel_phase([fig.add_subplot(grid[2, c0 + k]) for k in range(3)], body, traj)
-        panel_tau_s(fig.add_subplot(grid[3, c0:c0 + 3]), traj)
+    fig = plt.figure(figsize=(8 * n, 16), layout="constrained")
+    grid = fig.add_gridspec(4, 3 * n + n, height_ratios=[1.0, 1.6, 1.0, 0.8],
+                            width_ratios=[1, 1, 1, 0.06] * n)
+    for col, item in enumerate(pairs):
+        title, body, traj = item[:3]
+        sc = item[3] if len(item) > 3 else None
+        c0 = 4 * col
+        ax = fig.add_subplot(grid[0, c0:c0 + 4])
+        panel_stick(ax, body, traj, scenario=sc)
+        ax.set_title(f"{title}\n{ax.get_title()}")
+        panel_neurons(fig.add_subplot(grid[1, c0:c0 + 4]), traj)
+        panel_phase([fig.add_subplot(grid[2, c0 + k]) for k in range(3)], body, traj, fig,
+                    fig.add_subplot(grid[2, c0 + 3]))
+        panel_tau_s(fig.add_subplot(grid[3, c0:c0 + 4]), traj,
+                    True if sc is None else bool(sc["stability.enabled"]))
     _save(fig, Path(out))

@@ -26,7 +26,6 @@ from . import __version__
 from . import scorecard
 from ._proc import pid_alive
 from .analysis import gait_metrics, stability_activity
-from .figures import write_panels
 from .rhythm import scenario_behaviour
 from .simulation import Simulation
 
@@ -146,28 +145,35 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     sc, body = sim.scenarios[index], sim.bodies[index]
     traj = sim.trajectory(index)
     outcome = sim.outcome(index)
-    metrics = run_metrics(sc, body, traj, outcome)
-    metrics.update(
-        scenario=sc["meta.name"],
-        scenario_file=str(sc.path) if sc.path else None,
-        seed=sim.seeds[index],
-        stability_enabled=sc["stability.enabled"],
-        ground=sc["ground.model"],
-        terrain=sc["ground.terrain"],
-        versions={"cpg_mujoco": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__},
-    )
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-", dir=out.parent))
     tmp.chmod(0o755)  # mkdtemp makes it private; a bundle is an ordinary folder
+    join = None
     try:
-        np.savez_compressed(tmp / "trajectory.npz", **traj,
-                            joint_qpos=body.joint_qpos, joint_dof=body.joint_dof,
-                            foot_flat_angle=np.float64(body.foot_flat_angle))
+        if figures:  # the panels are drawn beside the metrics, the npz and the scorecard figure
+            title = f"{sc['meta.name']}: {_summary(gait_metrics(traj, outcome))}"
+            join = _beside(lambda: _panels(body, traj, tmp, title, sc))
+        metrics = run_metrics(sc, body, traj, outcome)
+        metrics.update(
+            scenario=sc["meta.name"],
+            scenario_file=str(sc.path) if sc.path else None,
+            seed=sim.seeds[index],
+            stability_enabled=sc["stability.enabled"],
+            ground=sc["ground.model"],
+            terrain=sc["ground.terrain"],
+            versions={"cpg_mujoco": __version__, "mujoco": mujoco.__version__,
+                      "numpy": np.__version__},
+        )
+        # Uncompressed: deflate shrank a 60 s trajectory only 1.5x (25 to 17 MB) and took 0.76 s;
+        # np.savez writes it in 0.04 s.
+        np.savez(tmp / "trajectory.npz", **traj,
+                 joint_qpos=body.joint_qpos, joint_dof=body.joint_dof,
+                 foot_flat_angle=np.float64(body.foot_flat_angle))
         (tmp / "scenario.json").write_text(json.dumps(sc.data, indent=1))
         if figures:
-            title = f"{sc['meta.name']}: {_summary(metrics)}"
-            write_panels(body, traj, tmp, title)
             scorecard.figure(traj, body, sc, tmp / "scorecard.png", SCORECARD_SKIP,
                              card=metrics["scorecard"])
+            join, wait = None, join
+            wait()
         (tmp / MARKER).write_text(f"cpg-walk result bundle, cpg_mujoco {__version__}\n")
         # metrics.json last: its presence marks a complete bundle even inside the temp folder.
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1))
@@ -182,9 +188,51 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         else:
             tmp.rename(out)
     except BaseException:
+        if join is not None:
+            try:
+                join()  # the drawing process must be gone before its folder is
+            except RuntimeError:
+                pass  # the error that brought us here is the one to report
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return metrics
+
+
+def _panels(body, traj, folder, title, sc):
+    from .figures import write_panels  # matplotlib: imported where the drawing is done
+
+    write_panels(body, traj, folder, title, sc)
+
+
+def _beside(fn):
+    """Run fn in a forked process (Linux; elsewhere here and now); return a function that waits
+    for it and raises if it failed. On 2 cores the bundle's panels (0.75 s for 60 s) are drawn
+    while this process computes the metrics and the scorecard figure."""
+    if sys.platform != "linux":
+        fn()
+        return lambda: None
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        code = 1
+        try:
+            fn()
+            code = 0
+        except KeyboardInterrupt:
+            pass  # the parent got it too and reports it
+        except BaseException:  # noqa: BLE001 - reported by the parent's exit code
+            import traceback
+
+            traceback.print_exc()
+        finally:
+            os._exit(code)
+
+    def wait():
+        _, status = os.waitpid(pid, 0)
+        if os.waitstatus_to_exitcode(status) != 0:
+            raise RuntimeError(f"drawing the panels failed (exit status {status})")
+    return wait
 
 
 def run_metrics(sc, body, traj: dict, outcome) -> dict:

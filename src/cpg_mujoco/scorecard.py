@@ -60,14 +60,48 @@ def body_weight(body: Body) -> float:
     return float(m.body_subtreemass[0] * -m.opt.gravity[2])
 
 
-def lowpass(x: np.ndarray, fs: float, cutoff: float = LOWPASS_HZ) -> np.ndarray:
-    """Zero-lag 2nd-order Butterworth low-pass (scipy's filtfilt)."""
-    from scipy.signal import butter, filtfilt
+def butter2(cutoff: float, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """(b, a) of the 2nd-order digital Butterworth low-pass, by the bilinear transform with
+    prewarping: K = tan(pi fc / fs), b = K^2 (1, 2, 1) / D, a = (1, 2 (K^2 - 1) / D,
+    (1 - sqrt2 K + K^2) / D), D = 1 + sqrt2 K + K^2; scipy.signal.butter(2, fc / (fs / 2))
+    to rounding (tests/test_figures.py), without importing scipy.signal (0.66 s)."""
+    k = math.tan(math.pi * cutoff / fs)
+    r2 = math.sqrt(2.0)
+    d = 1.0 + r2 * k + k * k
+    b = np.array([k * k, 2 * k * k, k * k]) / d
+    a = np.array([1.0, 2.0 * (k * k - 1.0) / d, (1.0 - r2 * k + k * k) / d])
+    return b, a
 
+
+def _lfilter2(b, a, x: np.ndarray, z0: float, z1: float) -> np.ndarray:
+    """Direct form II transposed second-order filter of x from the state (z0, z1), as
+    scipy.signal.lfilter."""
+    b0, b1, b2 = (float(v) for v in b)
+    a1, a2 = float(a[1]), float(a[2])
+    y = np.empty(len(x))
+    for n, xn in enumerate(x.tolist()):
+        yn = b0 * xn + z0
+        z0 = b1 * xn - a1 * yn + z1
+        z1 = b2 * xn - a2 * yn
+        y[n] = yn
+    return y
+
+
+def lowpass(x: np.ndarray, fs: float, cutoff: float = LOWPASS_HZ) -> np.ndarray:
+    """Zero-lag 2nd-order Butterworth low-pass: scipy.signal.filtfilt(*butter(2, ...), x) with its
+    defaults (odd extension of 9 samples at each end, steady-state initial conditions), here in
+    plain numpy."""
+    x = np.asarray(x, float)
     if len(x) < 16 or cutoff >= fs / 2:
-        return np.asarray(x, float)
-    b, a = butter(2, cutoff / (fs / 2))
-    return filtfilt(b, a, x)
+        return x
+    b, a = butter2(cutoff, fs)
+    pad = 9  # filtfilt's padlen: 3 * max(len(a), len(b))
+    ext = np.concatenate([2 * x[0] - x[pad:0:-1], x, 2 * x[-1] - x[-2:-pad - 2:-1]])
+    # lfilter_zi: the state of a unit step's steady state, (I - A) zi = b[1:] - a[1:] b[0]
+    zi = np.linalg.solve(np.array([[1.0 + a[1], -1.0], [a[2], 1.0]]), b[1:] - a[1:] * b[0])
+    y = _lfilter2(b, a, ext, *(zi * ext[0]))
+    y = _lfilter2(b, a, y[::-1], *(zi * y[-1]))[::-1]
+    return y[pad:-pad]
 
 
 def toe_heights(body: Body, scenario, qpos: np.ndarray) -> np.ndarray:
@@ -268,12 +302,14 @@ def cycle_profiles(traj: dict, body: Body, skip: float = 5.0, points: int = 101)
 def figure(traj: dict, body: Body, scenario, out: Path, skip: float = 5.0, card: dict | None = None):
     """Scorecard figure: hip / knee / ankle angles and vertical force over the gait cycle against
     the human curves, COM height over time, and the feature table's pass/fail."""
-    from .figures import plt
+    from .figures import PNG, plt
 
     prof = cycle_profiles(traj, body, skip)
     card = card or evaluate(traj, body, scenario, skip)
     curves = norms()["curves"]
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
+    # fixed margins: tight_layout cost 0.23 s of a 3 s run
+    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.08, top=0.9, wspace=0.25, hspace=0.38)
     titles = {"hip": "hip flexion (deg)", "knee": "knee flexion (deg)",
               "ankle": "ankle dorsiflexion (deg)", "vertical_force": "vertical force, right foot (BW)"}
     for ax, name in zip(axes.flat, ("hip", "knee", "ankle", "vertical_force")):
@@ -309,8 +345,7 @@ def figure(traj: dict, body: Body, scenario, out: Path, skip: float = 5.0, card:
             cell.set_facecolor("#f4c7c3")
     ax.set_title(f"scorecard: {card['passed']} pass, {card['failed']} fail", fontsize=10, pad=18)
     fig.suptitle(f"{scenario['meta.name']}: gait against human norms (after {skip:g} s)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
     return str(out)
 
