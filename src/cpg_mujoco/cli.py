@@ -1,4 +1,4 @@
-"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts`.
+"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts | export`.
 
 Every command checks all its arguments and its output path before any work: a bad one exits 2
 with one line naming it and what is allowed; a diverged run exits 3, a missing renderer 4."""
@@ -292,6 +292,20 @@ def _figure(args) -> int:
     return 0
 
 
+def _export(args) -> int:
+    from .export import FORMATS, default_out, export, grf_path
+    from .recorder import check_output_file, read_bundle
+
+    read_bundle(args.bundle)  # NotABundleError names the folder
+    out = Path(args.out) if args.out else default_out(args.bundle, args.format)
+    check_output_file(out, suffixes=(FORMATS[args.format],))
+    if args.format == "mot":
+        check_output_file(grf_path(out))
+    files = export(args.bundle, args.format, out)
+    print("wrote " + " and ".join(str(f) for f in files))
+    return 0
+
+
 def _starts(args) -> int:
     import json
     from .experiments import perturbed_starts
@@ -397,6 +411,14 @@ def main(argv=None) -> int:
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.set_defaults(func=_starts)
+    e = sub.add_parser("export", help="a bundle as OpenSim .mot files (coordinates and ground "
+                       "loads) or a CSV table (docs/export.md)")
+    e.add_argument("bundle", help="result bundle folder")
+    e.add_argument("--format", required=True, choices=("mot", "csv"),
+                   help="mot: OpenSim motion + NAME_grf.mot external loads; csv: one table")
+    e.add_argument("--out", help="file to write (default: BUNDLE/motion.mot or "
+                   "BUNDLE/trajectory.csv)")
+    e.set_defaults(func=_export)
     return _guarded(p, argv)
 
 
