@@ -91,3 +91,42 @@ def test_floquet_regression_on_the_walk():
                                        duration=12.0, discard=4.0, components=3)
     assert r["runs"] == 2 and r["returns"] > 8
     assert np.isfinite(r["magnitudes"]).all() and r["largest"] == max(r["magnitudes"])
+
+
+def test_analyze_prints_rounded_numbers_and_draws_three_panels(tmp_path):
+    import re
+
+    from PIL import Image
+
+    r = subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", "run",
+                        str(ROOT / "scenarios" / "flat_walk.toml"), "--out", str(tmp_path / "b"),
+                        "--duration", "4", "--quiet", "--no-figures"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", "analyze", str(tmp_path / "b"),
+                        "--no-floquet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert not re.search(r"\d\.\d{5,}", r.stdout), r.stdout  # no raw floats
+    assert "period variation" in r.stdout
+    png = tmp_path / "b" / "limit_cycle.png"
+    assert Image.open(png).size == (1540, 418)  # the 3-panel layout, 14 x 3.8 in at 110 dpi
+
+
+def test_limit_cycle_figure_has_the_three_promised_panels(tmp_path, monkeypatch):
+    from cpg_mujoco import figures
+
+    made = []
+    real = figures.plt.subplots
+    monkeypatch.setattr(figures.plt, "subplots",
+                        lambda *a, **k: made.append(real(*a, **k)) or made[-1])
+    t = np.arange(0, 5, 0.01)
+    traj = {"time": t, "global_state": np.where((t % 1.0) < 0.6, 0, 4),
+            "qpos": np.zeros((len(t), 10)), "qvel": np.zeros((len(t), 10)),
+            "u": np.zeros((len(t), 14)), "v": np.zeros((len(t), 14)), "tau_s": np.zeros(len(t))}
+    stats = {"return_distances": [1.0, 0.5, 0.25], "return_contraction_per_stride": 0.5,
+             "floquet": {"magnitudes": [0.8, 0.3], "largest": 0.8, "runs": 2}}
+    limit_cycle.figure(traj, stats, tmp_path / "lc.png")
+    fig, axes = made[-1]
+    titles = [ax.get_title() for ax in axes]
+    assert titles[0] == "stride periods" and titles[1].startswith("Poincare returns")
+    assert titles[2].startswith("Floquet multipliers (largest 0.8")
+    assert len(axes[0].lines[0].get_xdata()) == 3  # right heel strikes at 1, 2, 3, 4 s

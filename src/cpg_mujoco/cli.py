@@ -203,9 +203,19 @@ def _compare(args) -> int:
     return 0
 
 
+def _sig(x, digits: int = 4) -> str:
+    """A number to `digits` significant digits ('-' for None), for printing."""
+    if x is None:
+        return "-"
+    if isinstance(x, bool) or isinstance(x, int):
+        return str(x)
+    return f"{x:.{digits}g}"
+
+
 def _analyze(args) -> int:
     import json
-    from .figures import plt
+
+    from . import limit_cycle
     from .limit_cycle import floquet_multipliers, floquet_regression, stride_statistics
     from .recorder import _check_creatable, read_bundle
 
@@ -215,26 +225,23 @@ def _analyze(args) -> int:
     stats = stride_statistics(traj, last=args.last)
     if args.floquet and not metrics["fell"] and not metrics["diverged"]:
         _memory(args, args.starts, sc, metrics["duration"])
+        if not args.quiet:
+            print(f"Floquet fit: {args.starts} perturbed walks of {metrics['duration']:g} s",
+                  file=sys.stderr)
         stats["floquet"] = floquet_regression(sc, n_starts=args.starts,
                                               duration=metrics["duration"],
-                                              discard=min(10.0, metrics["duration"] / 3))
+                                              discard=min(10.0, metrics["duration"] / 3),
+                                              progress=not args.quiet)
         if args.finite_differences:
             settle = min(args.settle, max(metrics["duration"] - 5.0, 1.0))
             stats["floquet_finite_differences"] = floquet_multipliers(sc, settle=settle)
     (run / "limit_cycle.json").write_text(json.dumps(stats, indent=1))
-    if stats["return_distances"]:
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        ax.semilogy(stats["return_distances"], ".-")
-        ax.set_xlabel("return k (right heel strike)")
-        ax.set_ylabel("|x_{k+1} - x_k| (scaled)")
-        ax.set_title("Poincare returns")
-        fig.tight_layout()
-        fig.savefig(run / "limit_cycle.png", dpi=110)
-        plt.close(fig)
+    limit_cycle.figure(traj, stats, run / "limit_cycle.png", f"{sc['meta.name']}: limit cycle")
     fl = stats.get("floquet", {}).get("largest") if stats.get("floquet") else None
     print(f"{stats['strides']} strides; period variation over the last {args.last}: "
-          f"{stats['period_variation']}; returns shrink: {stats['returns_shrink']}; "
-          f"largest Floquet multiplier: {fl}")
+          f"{_sig(stats['period_variation'], 3)}; returns shrink: {stats['returns_shrink']} "
+          f"(contraction {_sig(stats.get('return_contraction_per_stride'), 3)} per stride); "
+          f"largest Floquet multiplier: {_sig(fl, 3)}")
     _report_gait(sc, traj, metrics, run)
     return 0
 
@@ -258,8 +265,8 @@ def _report_gait(sc, traj, metrics, run) -> None:
              if net["oscillates"] else f"does NOT oscillate (amplitude {net['amplitude']:.3g})")
           + (f"; walking / intrinsic period {ratio:.2f}" if ratio else ""))
     sp = m["stride_period_steady"]
-    print(f"stride period: whole run {m['stride_period']}, steady (after {m['steady_after']:g} s) "
-          f"{sp}")
+    print(f"stride period: whole run {_sig(m['stride_period'])} s, steady (after "
+          f"{m['steady_after']:g} s) {_sig(sp)} s")
     act = m["stability_activity"]
     if act["tau_s_min"] is not None:
         print(f"stability controller after {act['skip']:g} s: tau_s {act['tau_s_min']:.2f}.."
@@ -386,7 +393,8 @@ def main(argv=None) -> int:
     c.add_argument("--memory-limit", **mem)
     c.set_defaults(func=_compare)
     a = sub.add_parser("analyze", help="limit-cycle figures of a run: stride periods, Poincare "
-                       "returns, Floquet multipliers (written into the bundle)")
+                       "returns, Floquet multipliers (limit_cycle.png and .json, written into the "
+                       "bundle), and the gait scorecard")
     a.add_argument("run_dir")
     a.add_argument("--last", type=_number(int, 2, 10**6), default=20,
                    help="strides for the period variation")
@@ -397,6 +405,7 @@ def main(argv=None) -> int:
                    help="also the central-difference estimate (limit_cycle.py: not smooth yet)")
     a.add_argument("--settle", type=_number(float, 0.0, 7200.0, open_lo=True), default=40.0,
                    help="s before the finite-difference fixed point")
+    a.add_argument("--quiet", action="store_true", help="no progress bar")
     a.set_defaults(func=_analyze)
     f = sub.add_parser("figure", help="the paper's Fig. 3/4 layout from two bundles")
     f.add_argument("without", help="bundle without the stability controller")

@@ -181,7 +181,7 @@ def floquet_multipliers(scenario, settle: float = 40.0, eps_scales=(1e-3, 1e-2))
 
 
 def floquet_regression(scenario, n_starts: int = 20, sigma: float = 0.01, duration: float = 60.0,
-                       discard: float = 10.0, components: int = 8) -> dict:
+                       discard: float = 10.0, components: int = 8, progress: bool = False) -> dict:
     """Largest Floquet multiplier from the return map fitted to data, as gait studies estimate it
     from measured strides (Hurmuzlu & Basdogan, J. Biomech. Eng. 116:30-36, 1994; Dingwell & Kang,
     J. Biomech. Eng. 129:586-593, 2007): walk from n perturbed starts, take the states at every
@@ -192,7 +192,7 @@ def floquet_regression(scenario, n_starts: int = 20, sigma: float = 0.01, durati
 
     sc = scenario.with_overrides({"simulation.initial_perturbation": sigma})
     sim = Simulation([sc] * n_starts, seeds=list(range(n_starts)))
-    sim.run(duration)
+    sim.run(duration, progress=progress)  # the long part: n_starts walks of `duration` s
     pairs_a, pairs_b, states = [], [], []
     for i in range(n_starts):
         if sim.outcome(i).cause is not None:
@@ -219,3 +219,53 @@ def floquet_regression(scenario, n_starts: int = 20, sigma: float = 0.01, durati
     mags = np.sort(np.abs(np.linalg.eigvals(J)))[::-1]
     return {"method": "least-squares return map", "runs": len(states), "returns": int(len(A)),
             "components": components, "largest": float(mags[0]), "magnitudes": mags.tolist()}
+
+
+def figure(traj: dict, stats: dict, out, title: str = "") -> None:
+    """limit_cycle.png, the three panels `cpg-walk analyze` promises: stride periods (right heel
+    strike to right heel strike) over the run, the Poincare return distances |x_{k+1} - x_k|
+    (scaled, log axis), and the Floquet multiplier magnitudes of the least-squares return map
+    (stats["floquet"]) against the unit circle's radius 1 (a note where they were not computed)."""
+    from .figures import PNG, plt
+
+    t, _ = section_states(traj)
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.8, wspace=0.3)
+    ax = axes[0]
+    if len(t) >= 2:
+        ax.plot(np.arange(1, len(t)), np.diff(t), ".-", ms=3, lw=0.8)
+    ax.set_xlabel("stride k (right heel strike)")
+    ax.set_ylabel("stride period (s)")
+    ax.set_title("stride periods")
+    ax = axes[1]
+    if stats.get("return_distances"):
+        ax.semilogy(np.arange(1, len(stats["return_distances"]) + 1), stats["return_distances"],
+                    ".-", ms=3, lw=0.8)
+        c = stats.get("return_contraction_per_stride")
+        if c is not None:
+            ax.set_title(f"Poincare returns (contraction {c:.3g} per stride)")
+    if not ax.get_title():
+        ax.set_title("Poincare returns")
+    ax.set_xlabel("return k")
+    ax.set_ylabel("|x_{k+1} - x_k| (scaled)")
+    ax = axes[2]
+    fl = stats.get("floquet") or {}
+    mags = fl.get("magnitudes")
+    if mags:
+        ax.stem(np.arange(1, len(mags) + 1), mags)
+        ax.axhline(1.0, color="tab:red", lw=0.8, ls="--", label="|lambda| = 1 (stability limit)")
+        ax.set_ylim(0, max(1.25, 1.1 * mags[0]))
+        ax.legend(fontsize=7, frameon=False, loc="upper right")
+        ax.set_title(f"Floquet multipliers (largest {mags[0]:.3g}, {fl['runs']} runs)")
+        ax.set_xlabel("multiplier, largest first")
+        ax.set_ylabel("|lambda|")
+    else:
+        why = fl.get("error") or "not computed (--no-floquet, or the run fell)"
+        ax.text(0.5, 0.5, why, transform=ax.transAxes, ha="center", va="center", wrap=True,
+                color="0.35")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title("Floquet multipliers")
+    fig.suptitle(title)
+    fig.savefig(out, dpi=110, pil_kwargs=PNG)
+    plt.close(fig)
