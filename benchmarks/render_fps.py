@@ -7,9 +7,9 @@ one run on the same trajectory and machine.
 Rows (each the whole pipeline: kinematics, scene, render, read-back, overlay, ffmpeg encoding of
 an MP4 into a temporary folder, so the fps is the rate at which video is made):
 - "MuJoCo default scene, 1 process": shadow map 4096, 4x multisampling (fast=False);
-- "render settings, 1 process": cpg_mujoco.render's SHADOW_SIZE / OFFSAMPLES, in this process;
+- "render settings, 1 process": cpg_mujoco.render's scene (no multisampling, no shadow), here;
 - "render settings, N processes": the same with N render worker processes (the CLI default);
-- "--no-shadow, N processes": the same without the shadow.
+- "--shadow, N processes": the same with the shadow from a SHADOW_SIZE map.
 Playback is real time at 30 fps, so fps >= 30 renders a video at least as fast as it plays.
 Without an argument it simulates the first S seconds of scenarios/flat_walk.toml.
 """
@@ -38,9 +38,9 @@ def main() -> None:
     duration = None if src.is_dir() else a.seconds + 0.1
     sc, body, traj = render.load_run(src, duration)
     rows = [("MuJoCo default scene, 1 process", False, True, 1),
-            ("render settings, 1 process", True, True, 1),
-            (f"render settings, {a.workers} processes", True, True, a.workers),
-            (f"--no-shadow, {a.workers} processes", True, False, a.workers)]
+            ("render settings, 1 process", True, False, 1),
+            (f"render settings, {a.workers} processes", True, False, a.workers),
+            (f"--shadow, {a.workers} processes", True, True, a.workers)]
     print(f"{sc['meta.name']}: {a.seconds:g} s of video at 30 fps, {a.width}x{a.height}")
     with tempfile.TemporaryDirectory() as tmp:
         base = None

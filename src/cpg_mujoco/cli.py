@@ -164,7 +164,7 @@ def _render(args) -> int:
         n = render(args.source, args.out, compare=args.compare, fps=args.fps, width=args.width,
                    height=args.height, show_overlay=not args.no_overlay, duration=args.duration,
                    progress=not args.quiet, start=args.start, end=args.end, workers=args.workers,
-                   shadows=not args.no_shadow)
+                   shadows=args.shadow)
     except RenderUnavailable as exc:
         print(f"cpg-walk: cannot render: {exc}", file=sys.stderr)
         return 4
@@ -379,8 +379,8 @@ def main(argv=None) -> int:
     v.add_argument("--workers", type=_number(int, 1, 64), default=2,
                    help="render processes (default 2)")
     v.add_argument("--no-overlay", action="store_true", help="no time/state/velocity/tau_s text")
-    v.add_argument("--no-shadow", action="store_true",
-                   help="no shadow: the cheapest frame (render/README.md)")
+    v.add_argument("--shadow", action="store_true",
+                   help="draw the shadow (1024 px map): about 2x the frame cost (render/README.md)")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=_render)
     c = sub.add_parser("compare", help="the analytic model of eq. 1 against MuJoCo")

@@ -9,8 +9,9 @@ Speed and memory (render/README.md has the measurements and benchmarks/render_fp
 them): frames are rendered by `workers` spawned processes in chunks of CHUNK frames and streamed in order
 into the ffmpeg process (the executable of the imageio-ffmpeg package), so memory stays flat in
 the video length; at most 2 chunks per worker are in flight. The scene drops multisampling
-(OFFSAMPLES) and draws the shadow from a SHADOW_SIZE shadow map instead of MuJoCo's 4096, the
-two costs that dominate a software (llvmpipe) frame. The output suffix is checked before any
+(OFFSAMPLES) and the shadow, the two costs that dominate a software (llvmpipe) frame; from the
+side camera the shadow (cast away from it) changes a pixel by 10/255 at most (render/README.md). `shadows=True`
+(`--shadow`) draws it from a SHADOW_SIZE map instead of MuJoCo's 4096. The output suffix is checked before any
 frame is drawn; the file is written atomically (a temp file renamed into place) with the
 ordinary mode 0666 less the umask.
 """
@@ -92,11 +93,11 @@ def frame_indices(time: np.ndarray, fps: float, start: float = 0.0,
 
 class Camera:
     """An offscreen renderer of one model from its 'side' tracking camera. `fast` (the default)
-    applies SHADOW_SIZE and OFFSAMPLES; fast=False keeps MuJoCo's default scene; shadows=False
-    draws none (render/README.md: the cheapest frame, a 30/255 difference at most)."""
+    draws no multisampling (OFFSAMPLES) and the shadow only with `shadows`, from a SHADOW_SIZE
+    map; fast=False is MuJoCo's default scene (4x multisampling, shadow from a 4096 map)."""
 
     def __init__(self, body: Body, width: int, height: int, fast: bool = True,
-                 shadows: bool = True):
+                 shadows: bool = False):
         m = body.model
         m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
         m.vis.global_.offheight = max(m.vis.global_.offheight, height)
@@ -110,7 +111,7 @@ class Camera:
             raise RenderUnavailable(f"{exc}\n{_gl.missing_message()}") from exc
         finally:
             q.shadowsize, q.offsamples = saved
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows or not fast
         self.model, self.data = m, mujoco.MjData(m)
 
     def frame(self, qpos: np.ndarray) -> np.ndarray:
@@ -166,7 +167,7 @@ class _Frames:
     holds its last frame)."""
 
     def __init__(self, panels: list[Panel], width: int, height: int, show_overlay: bool,
-                 fast: bool = True, shadows: bool = True):
+                 fast: bool = True, shadows: bool = False):
         self.panels, self.width, self.height = panels, width, height
         self.show_overlay, self.fast, self.shadows = show_overlay, fast, shadows
         self.n = max(len(p.samples) for p in panels) if panels else 0
@@ -299,7 +300,7 @@ def write_video(frames: list[np.ndarray], out: str | Path, fps: float) -> None:
 def render(source, out, compare=None, fps: float = 30.0, width: int = 640, height: int = 480,
            show_overlay: bool = True, duration: float | None = None, progress: bool = False,
            start: float = 0.0, end: float | None = None, workers: int = DEFAULT_WORKERS,
-           fast: bool = True, shadows: bool = True) -> int:
+           fast: bool = True, shadows: bool = False) -> int:
     """Render one run (or two side by side) from `start` to `end` s; returns the frames written."""
     check_suffix(out)  # before any simulation or frame
     sc, body, traj = load_run(source, duration, progress)
