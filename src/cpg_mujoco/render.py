@@ -6,14 +6,14 @@ with an optional overlay of time, global state, COG velocity and (with the contr
 and side by side for two runs (e.g. with and without the stability controller).
 
 Speed and memory (render/README.md has the measurements and benchmarks/render_fps.py repeats
-them): frames are rendered by `workers` spawned processes in chunks of CHUNK frames and streamed in order
-into the ffmpeg process (the executable of the imageio-ffmpeg package), so memory stays flat in
-the video length; at most 2 chunks per worker are in flight. The scene drops multisampling
+them): frames are rendered by `workers` spawned processes in chunks of CHUNK frames and streamed
+in order into the ffmpeg process (the executable of the imageio-ffmpeg package), so memory stays
+flat in the video length; at most 2 chunks per worker are in flight. The scene drops multisampling
 (OFFSAMPLES) and the shadow, the two costs that dominate a software (llvmpipe) frame; from the
-side camera the shadow (cast away from it) changes a pixel by 10/255 at most (render/README.md). `shadows=True`
-(`--shadow`) draws it from a SHADOW_SIZE map instead of MuJoCo's 4096. The output suffix is checked before any
-frame is drawn; the file is written atomically (a temp file renamed into place) with the
-ordinary mode 0666 less the umask.
+side camera the shadow (cast away from it) changes a pixel by 10/255 at most (render/README.md).
+`shadows=True` (`--shadow`) draws it from a SHADOW_SIZE map instead of MuJoCo's 4096. The output
+suffix is checked before any frame is drawn; the file is written atomically (a temp file renamed
+into place) with the ordinary mode 0666 less the umask.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from .body import Body, build_model
 from .gait_state import NAMES
 
 NO_STATE = "flight"
-SHADOW_SIZE = 1024  # px: shadow map (MuJoCo's default 4096 costs 3x the frame on llvmpipe)
+SHADOW_SIZE = 1024  # px: shadow map with --shadow (MuJoCo's 4096 costs 1.9x more on llvmpipe)
 OFFSAMPLES = 0  # multisampling of the offscreen buffer (MuJoCo's default 4)
 CHUNK = 16  # frames per task of a render worker (16 x 640 x 480 x 3 B = 15 MB in flight)
 DEFAULT_WORKERS = 2  # render processes: the 2 cores of the machine measured in render/README.md
