@@ -1,4 +1,4 @@
-"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts`.
+"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts | export`.
 
 Every command checks all its arguments and its output path before any work: a bad one exits 2
 with one line naming it and what is allowed; a diverged run exits 3, a missing renderer 4."""
@@ -142,23 +142,41 @@ def _identify(args) -> int:
 
 def _render(args) -> int:
     from .recorder import check_output_file
-    from .render import RenderUnavailable, render
+    from .render import FORMATS, RenderUnavailable, render
 
+    check_output_file(args.out, suffixes=tuple(FORMATS))
+    if args.end is not None and args.end <= args.start:
+        raise UsageError(f"--end {args.end:g} is not after --start {args.start:g}; allowed: "
+                         "--start < --end")
+    length = 0.0  # the longest run shown, s
     for src in (args.source, args.compare):
         if src is not None:
             sc = _load_source(src, args.duration)
             if sc is not None:
                 _memory(args, 1, sc, None)
-    check_output_file(args.out, suffixes=(".mp4",))
+                length = max(length, sc["simulation.duration"])
+            else:
+                length = max(length, _bundle_duration(src))
+    if args.start >= length:
+        raise UsageError(f"--start {args.start:g} is not before the end of the run "
+                         f"({length:g} s); allowed: 0 <= --start < {length:g}")
     try:
         n = render(args.source, args.out, compare=args.compare, fps=args.fps, width=args.width,
                    height=args.height, show_overlay=not args.no_overlay, duration=args.duration,
-                   progress=not args.quiet)
+                   progress=not args.quiet, start=args.start, end=args.end, workers=args.workers,
+                   shadows=args.shadow)
     except RenderUnavailable as exc:
         print(f"cpg-walk: cannot render: {exc}", file=sys.stderr)
         return 4
     print(f"wrote {n} frames at {args.fps:g} fps to {args.out}")
     return 0
+
+
+def _bundle_duration(path) -> float:
+    """The last recorded time of a bundle (metrics.json's duration)."""
+    import json
+
+    return float(json.loads((Path(path) / "metrics.json").read_text())["duration"])
 
 
 def _compare(args) -> int:
@@ -185,9 +203,19 @@ def _compare(args) -> int:
     return 0
 
 
+def _sig(x, digits: int = 4) -> str:
+    """A number to `digits` significant digits ('-' for None), for printing."""
+    if x is None:
+        return "-"
+    if isinstance(x, bool) or isinstance(x, int):
+        return str(x)
+    return f"{x:.{digits}g}"
+
+
 def _analyze(args) -> int:
     import json
-    from .figures import plt
+
+    from . import limit_cycle
     from .limit_cycle import floquet_multipliers, floquet_regression, stride_statistics
     from .recorder import _check_creatable, read_bundle
 
@@ -197,26 +225,23 @@ def _analyze(args) -> int:
     stats = stride_statistics(traj, last=args.last)
     if args.floquet and not metrics["fell"] and not metrics["diverged"]:
         _memory(args, args.starts, sc, metrics["duration"])
+        if not args.quiet:
+            print(f"Floquet fit: {args.starts} perturbed walks of {metrics['duration']:g} s",
+                  file=sys.stderr)
         stats["floquet"] = floquet_regression(sc, n_starts=args.starts,
                                               duration=metrics["duration"],
-                                              discard=min(10.0, metrics["duration"] / 3))
+                                              discard=min(10.0, metrics["duration"] / 3),
+                                              progress=not args.quiet)
         if args.finite_differences:
             settle = min(args.settle, max(metrics["duration"] - 5.0, 1.0))
             stats["floquet_finite_differences"] = floquet_multipliers(sc, settle=settle)
     (run / "limit_cycle.json").write_text(json.dumps(stats, indent=1))
-    if stats["return_distances"]:
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        ax.semilogy(stats["return_distances"], ".-")
-        ax.set_xlabel("return k (right heel strike)")
-        ax.set_ylabel("|x_{k+1} - x_k| (scaled)")
-        ax.set_title("Poincare returns")
-        fig.tight_layout()
-        fig.savefig(run / "limit_cycle.png", dpi=110)
-        plt.close(fig)
+    limit_cycle.figure(traj, stats, run / "limit_cycle.png", f"{sc['meta.name']}: limit cycle")
     fl = stats.get("floquet", {}).get("largest") if stats.get("floquet") else None
     print(f"{stats['strides']} strides; period variation over the last {args.last}: "
-          f"{stats['period_variation']}; returns shrink: {stats['returns_shrink']}; "
-          f"largest Floquet multiplier: {fl}")
+          f"{_sig(stats['period_variation'], 3)}; returns shrink: {stats['returns_shrink']} "
+          f"(contraction {_sig(stats.get('return_contraction_per_stride'), 3)} per stride); "
+          f"largest Floquet multiplier: {_sig(fl, 3)}")
     _report_gait(sc, traj, metrics, run)
     return 0
 
@@ -240,8 +265,8 @@ def _report_gait(sc, traj, metrics, run) -> None:
              if net["oscillates"] else f"does NOT oscillate (amplitude {net['amplitude']:.3g})")
           + (f"; walking / intrinsic period {ratio:.2f}" if ratio else ""))
     sp = m["stride_period_steady"]
-    print(f"stride period: whole run {m['stride_period']}, steady (after {m['steady_after']:g} s) "
-          f"{sp}")
+    print(f"stride period: whole run {_sig(m['stride_period'])} s, steady (after "
+          f"{m['steady_after']:g} s) {_sig(sp)} s")
     act = m["stability_activity"]
     if act["tau_s_min"] is not None:
         print(f"stability controller after {act['skip']:g} s: tau_s {act['tau_s_min']:.2f}.."
@@ -268,9 +293,23 @@ def _figure(args) -> int:
         title = (f"{state} stability controller ({sc['meta.name']}): "
                  + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
                     else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s"))
-        pairs.append((title, build_model(sc), traj))
+        pairs.append((title, build_model(sc), traj, sc))
     paper_figure(pairs, Path(args.out))
     print(f"figure in {args.out}")
+    return 0
+
+
+def _export(args) -> int:
+    from .export import FORMATS, default_out, export, grf_path
+    from .recorder import check_output_file, read_bundle
+
+    read_bundle(args.bundle)  # NotABundleError names the folder
+    out = Path(args.out) if args.out else default_out(args.bundle, args.format)
+    check_output_file(out, suffixes=(FORMATS[args.format],))
+    if args.format == "mot":
+        check_output_file(grf_path(out))
+    files = export(args.bundle, args.format, out)
+    print("wrote " + " and ".join(str(f) for f in files))
     return 0
 
 
@@ -324,16 +363,24 @@ def main(argv=None) -> int:
     s.add_argument("--generations", type=_number(int, 1, 100000), help="override search.generations")
     s.add_argument("--memory-limit", **mem)
     s.set_defaults(func=_identify)
-    v = sub.add_parser("render", help="headless MP4 of a run (bundle folder or scenario file)")
+    v = sub.add_parser("render", help="headless video (MP4, WebM or GIF) of a run (bundle folder "
+                       "or scenario file)")
     v.add_argument("source", help="result bundle folder, or a scenario file to simulate")
-    v.add_argument("--out", required=True, help="video file (.mp4)")
+    v.add_argument("--out", required=True, help="video file (.mp4, .webm or .gif)")
     v.add_argument("--compare", help="a second bundle or scenario, shown side by side")
     v.add_argument("--fps", type=_number(float, 1.0, 240.0), default=30.0)
     v.add_argument("--width", type=_number(int, 16, 8192), default=640)
     v.add_argument("--height", type=_number(int, 16, 8192), default=480)
     v.add_argument("--duration", type=pos, help="simulated seconds, when rendering a scenario")
     v.add_argument("--memory-limit", **mem)
+    v.add_argument("--start", type=_number(float, 0.0), default=0.0,
+                   help="first simulated second shown (default 0)")
+    v.add_argument("--end", type=pos, help="last simulated second shown (default: the end)")
+    v.add_argument("--workers", type=_number(int, 1, 64), default=2,
+                   help="render processes (default 2)")
     v.add_argument("--no-overlay", action="store_true", help="no time/state/velocity/tau_s text")
+    v.add_argument("--shadow", action="store_true",
+                   help="draw the shadow (1024 px map): about 2x the frame cost (render/README.md)")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(func=_render)
     c = sub.add_parser("compare", help="the analytic model of eq. 1 against MuJoCo")
@@ -346,7 +393,8 @@ def main(argv=None) -> int:
     c.add_argument("--memory-limit", **mem)
     c.set_defaults(func=_compare)
     a = sub.add_parser("analyze", help="limit-cycle figures of a run: stride periods, Poincare "
-                       "returns, Floquet multipliers (written into the bundle)")
+                       "returns, Floquet multipliers (limit_cycle.png and .json, written into the "
+                       "bundle), and the gait scorecard")
     a.add_argument("run_dir")
     a.add_argument("--last", type=_number(int, 2, 10**6), default=20,
                    help="strides for the period variation")
@@ -357,6 +405,7 @@ def main(argv=None) -> int:
                    help="also the central-difference estimate (limit_cycle.py: not smooth yet)")
     a.add_argument("--settle", type=_number(float, 0.0, 7200.0, open_lo=True), default=40.0,
                    help="s before the finite-difference fixed point")
+    a.add_argument("--quiet", action="store_true", help="no progress bar")
     a.set_defaults(func=_analyze)
     f = sub.add_parser("figure", help="the paper's Fig. 3/4 layout from two bundles")
     f.add_argument("without", help="bundle without the stability controller")
@@ -371,6 +420,14 @@ def main(argv=None) -> int:
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.set_defaults(func=_starts)
+    e = sub.add_parser("export", help="a bundle as OpenSim .mot files (coordinates and ground "
+                       "loads) or a CSV table (docs/export.md)")
+    e.add_argument("bundle", help="result bundle folder")
+    e.add_argument("--format", required=True, choices=("mot", "csv"),
+                   help="mot: OpenSim motion + NAME_grf.mot external loads; csv: one table")
+    e.add_argument("--out", help="file to write (default: BUNDLE/motion.mot or "
+                   "BUNDLE/trajectory.csv)")
+    e.set_defaults(func=_export)
     return _guarded(p, argv)
 
 
