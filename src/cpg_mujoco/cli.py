@@ -246,6 +246,9 @@ def _analyze(args) -> int:
     return 0
 
 
+PAIR_NAMES = ("trunk", "right hip", "left hip", "right knee", "left knee", "right ankle", "left ankle")
+
+
 def _report_gait(sc, traj, metrics, run) -> None:
     """Print the rhythm generator, the stability controller's activity and the gait scorecard
     (recomputed from the trajectory, so older bundles get them too); write scorecard.png."""
@@ -260,9 +263,12 @@ def _report_gait(sc, traj, metrics, run) -> None:
     m = run_metrics(sc, body, traj, outcome)
     net = m["rhythm_generator"]
     ratio = net["walking_to_intrinsic_period"]
+    on = [name for name, osc in zip(PAIR_NAMES, net["pair_oscillates"]) if osc]
     print(f"rhythm generator alone (no feedback, no body): "
-          + (f"oscillates, period {net['period']:.3f} s, amplitude {net['amplitude']:.2f}"
-             if net["oscillates"] else f"does NOT oscillate (amplitude {net['amplitude']:.3g})")
+          + (f"the hip pairs oscillate, period {net['period']:.3f} s, amplitude "
+             f"{net['amplitude']:.2f}" if net["oscillates"] else
+             f"the hip pairs do NOT oscillate (hip swing {net['amplitude']:.3g})")
+          + f"; pairs oscillating on their own: {', '.join(on) or 'none'}"
           + (f"; walking / intrinsic period {ratio:.2f}" if ratio else ""))
     sp = m["stride_period_steady"]
     print(f"stride period: whole run {_sig(m['stride_period'])} s, steady (after "

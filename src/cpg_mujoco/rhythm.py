@@ -91,21 +91,25 @@ def _free_run(u, v, w, tau, tau_prime, beta, u0, dt, steps, every, y_out):
 # y_flexor - y_extensor swings by more than this (Taga's 1991 network: 2.6-3.7; a network at a
 # fixed point: 0 to numerical noise).
 OSCILLATION_THRESHOLD = 0.1
+HIP_PAIRS = (1, 2)  # right and left hip, in pair order
 
 
 def isolated_behaviour(weights, tau, tau_prime, beta, u0, u_init, v_init, dt=0.0005,
                        duration=20.0, settle=10.0) -> dict:
     """The rhythm generator on its own (eq. 2 with S = 0, no body): does it oscillate, and with
-    what period and amplitude? A CPG walker's rhythm should come from the network, with the
-    feedback entraining it (Taga 1991); a network at a fixed point makes a reflex walker.
+    what period and amplitude? A CPG walker's rhythm comes from the network, with the feedback
+    entraining it (Taga 1991); a network at a fixed point makes a reflex walker.
 
     Arrays are per neuron (14), as the step loop uses them. Integrated by the loop's forward Euler
-    for `duration` s; the last `duration - settle` s are analysed. Returns
-    oscillates, pair_amplitude (peak-to-peak of y_f - y_e for each of the 7 pairs), amplitude
-    (their maximum), period (s, from the upward zero crossings of the hip pair with the largest
-    swing; None if it does not oscillate) and matsuoka_condition (per pair, 1 + tau/tau' < a <
-    1 + beta, a the pair's mutual inhibition: the condition for a lone pair to oscillate,
-    Matsuoka 1985/2011)."""
+    for `duration` s; the last `duration - settle` s are analysed. A pair oscillates when its
+    output difference y_f - y_e swings by more than OSCILLATION_THRESHOLD with at least three
+    upward zero crossings. Returns
+    oscillates (both hip pairs oscillate: the locomotor rhythm), period (s, the hip pairs' mean
+    period; None if they do not oscillate), amplitude (the hip pairs' larger peak-to-peak swing),
+    pair_amplitude, pair_oscillates and pair_period (each of the 7 pairs), and
+    matsuoka_condition (per pair, 1 + tau/tau' < a < 1 + beta, a the pair's mutual inhibition:
+    the condition for a lone pair to oscillate, Matsuoka 1985/2011; the coupled network can differ
+    either way: cross inhibition can hold a pair that meets it at a fixed point)."""
     w = np.ascontiguousarray(weights, float)
     tau, tau_prime = np.asarray(tau, float), np.asarray(tau_prime, float)
     beta, u0 = np.asarray(beta, float), np.asarray(u0, float)
@@ -119,24 +123,28 @@ def isolated_behaviour(weights, tau, tau_prime, beta, u0, u_init, v_init, dt=0.0
     t = t[t >= settle]
     diff = y[:, 0::2] - y[:, 1::2]
     p2p = diff.max(axis=0) - diff.min(axis=0)
-    oscillates = bool(np.all(np.isfinite(p2p)) and p2p.max() > OSCILLATION_THRESHOLD)
-    period = None
-    if oscillates:
-        hips = (1, 2)
-        k = hips[int(np.argmax(p2p[list(hips)]))] if p2p[1:3].max() > OSCILLATION_THRESHOLD \
-            else int(np.argmax(p2p))
-        x = diff[:, k] - diff[:, k].mean()
-        up = np.flatnonzero((x[:-1] <= 0) & (x[1:] > 0))
-        if len(up) >= 3:
-            period = float(np.mean(np.diff(t[up])))
-        else:
-            oscillates = False  # a slow drift, not a rhythm within the window
+    periods = [_pair_period(t, diff[:, k]) if np.isfinite(p2p[k]) and p2p[k] > OSCILLATION_THRESHOLD
+               else None for k in range(diff.shape[1])]
+    pairs = [p is not None for p in periods]
+    # The locomotor rhythm is the hips' (Taga 1991: the hip oscillators set the rhythm, the other
+    # pairs follow): the generator oscillates when both hip pairs do on their own.
+    oscillates = pairs[HIP_PAIRS[0]] and pairs[HIP_PAIRS[1]]
+    period = (float(np.mean([periods[k] for k in HIP_PAIRS])) if oscillates else None)
     condition = []
     for p in range(len(tau) // 2):
         a = -w[2 * p, 2 * p + 1]
         condition.append(bool(1 + tau[2 * p] / tau_prime[2 * p] < a < 1 + beta[2 * p]))
-    return dict(oscillates=oscillates, period=period, amplitude=float(p2p.max()),
-                pair_amplitude=[float(a) for a in p2p], matsuoka_condition=condition)
+    return dict(oscillates=oscillates, period=period, amplitude=float(p2p[list(HIP_PAIRS)].max()),
+                pair_amplitude=[float(a) for a in p2p], pair_oscillates=pairs,
+                pair_period=periods, matsuoka_condition=condition)
+
+
+def _pair_period(t, x):
+    """Mean interval of the upward zero crossings of x - mean(x); None for fewer than 3 (a slow
+    drift within the window, not a rhythm)."""
+    x = x - x.mean()
+    up = np.flatnonzero((x[:-1] <= 0) & (x[1:] > 0))
+    return float(np.mean(np.diff(t[up]))) if len(up) >= 3 else None
 
 
 def per_neuron(table: dict, joint_types=("trunk", "hip", "hip", "knee", "knee", "ankle", "ankle")):
