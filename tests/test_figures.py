@@ -1,4 +1,4 @@
-"""The bundle's panels (cpg_mujoco.figures) and the scorecard's scipy-free low-pass."""
+"""The bundle's panels (cpg_mujoco.figures) and the scorecard's low-pass."""
 
 import numpy as np
 import pytest
@@ -17,17 +17,16 @@ def walk():
     return sim.scenarios[0], sim.bodies[0], sim.trajectory()
 
 
-def test_lowpass_is_scipy_filtfilt_of_butter2():
-    from scipy.signal import butter, filtfilt
+def test_lowpass_passes_gait_frequencies_and_removes_impact_noise():
+    # 20 Hz zero-lag Butterworth: a 2 Hz component (the stride's force) passes unchanged in phase
+    # and amplitude, a 100 Hz one (contact chatter) is cut to under 5%.
+    from cpg_mujoco.scorecard import lowpass
 
-    from cpg_mujoco.scorecard import butter2, lowpass
-
-    rng = np.random.default_rng(1)
-    x = np.cumsum(rng.normal(size=5000)) + 5 * rng.normal(size=5000)
-    for fs, fc in ((500.0, 20.0), (2000.0, 20.0), (100.0, 30.0)):
-        b, a = butter(2, fc / (fs / 2))
-        assert np.allclose(butter2(fc, fs), (b, a), rtol=0, atol=1e-14)
-        assert np.abs(lowpass(x, fs, fc) - filtfilt(b, a, x)).max() < 1e-9 * np.abs(x).max()
+    t = np.arange(0, 4, 0.002)
+    slow, fast = np.sin(2 * np.pi * 2 * t), np.sin(2 * np.pi * 100 * t)
+    y = lowpass(slow + fast, 500.0)
+    core = slice(250, -250)
+    assert np.abs(y[core] - slow[core]).max() < 0.05
 
 
 def test_stick_panel_has_legend_window_and_terrain(walk):

@@ -60,48 +60,16 @@ def body_weight(body: Body) -> float:
     return float(m.body_subtreemass[0] * -m.opt.gravity[2])
 
 
-def butter2(cutoff: float, fs: float) -> tuple[np.ndarray, np.ndarray]:
-    """(b, a) of the 2nd-order digital Butterworth low-pass, by the bilinear transform with
-    prewarping: K = tan(pi fc / fs), b = K^2 (1, 2, 1) / D, a = (1, 2 (K^2 - 1) / D,
-    (1 - sqrt2 K + K^2) / D), D = 1 + sqrt2 K + K^2; scipy.signal.butter(2, fc / (fs / 2))
-    to rounding (tests/test_figures.py), without importing scipy.signal (0.66 s)."""
-    k = math.tan(math.pi * cutoff / fs)
-    r2 = math.sqrt(2.0)
-    d = 1.0 + r2 * k + k * k
-    b = np.array([k * k, 2 * k * k, k * k]) / d
-    a = np.array([1.0, 2.0 * (k * k - 1.0) / d, (1.0 - r2 * k + k * k) / d])
-    return b, a
-
-
-def _lfilter2(b, a, x: np.ndarray, z0: float, z1: float) -> np.ndarray:
-    """Direct form II transposed second-order filter of x from the state (z0, z1), as
-    scipy.signal.lfilter."""
-    b0, b1, b2 = (float(v) for v in b)
-    a1, a2 = float(a[1]), float(a[2])
-    y = np.empty(len(x))
-    for n, xn in enumerate(x.tolist()):
-        yn = b0 * xn + z0
-        z0 = b1 * xn - a1 * yn + z1
-        z1 = b2 * xn - a2 * yn
-        y[n] = yn
-    return y
-
-
 def lowpass(x: np.ndarray, fs: float, cutoff: float = LOWPASS_HZ) -> np.ndarray:
-    """Zero-lag 2nd-order Butterworth low-pass: scipy.signal.filtfilt(*butter(2, ...), x) with its
-    defaults (odd extension of 9 samples at each end, steady-state initial conditions), here in
-    plain numpy."""
+    """Zero-lag 2nd-order Butterworth low-pass (scipy.signal's butter and filtfilt, imported here:
+    scipy.signal costs about 0.6 s to import)."""
     x = np.asarray(x, float)
     if len(x) < 16 or cutoff >= fs / 2:
         return x
-    b, a = butter2(cutoff, fs)
-    pad = 9  # filtfilt's padlen: 3 * max(len(a), len(b))
-    ext = np.concatenate([2 * x[0] - x[pad:0:-1], x, 2 * x[-1] - x[-2:-pad - 2:-1]])
-    # lfilter_zi: the state of a unit step's steady state, (I - A) zi = b[1:] - a[1:] b[0]
-    zi = np.linalg.solve(np.array([[1.0 + a[1], -1.0], [a[2], 1.0]]), b[1:] - a[1:] * b[0])
-    y = _lfilter2(b, a, ext, *(zi * ext[0]))
-    y = _lfilter2(b, a, y[::-1], *(zi * y[-1]))[::-1]
-    return y[pad:-pad]
+    from scipy.signal import butter, filtfilt
+
+    b, a = butter(2, cutoff / (fs / 2))
+    return filtfilt(b, a, x)
 
 
 def toe_heights(body: Body, scenario, qpos: np.ndarray) -> np.ndarray:
