@@ -147,11 +147,7 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     outcome = sim.outcome(index)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-", dir=out.parent))
     tmp.chmod(0o755)  # mkdtemp makes it private; a bundle is an ordinary folder
-    join = None
     try:
-        if figures:  # the panels are drawn beside the metrics, the npz and the scorecard figure
-            title = f"{sc['meta.name']}: {_summary(gait_metrics(traj, outcome))}"
-            join = _beside(lambda: _panels(body, traj, tmp, title, sc))
         metrics = run_metrics(sc, body, traj, outcome)
         metrics.update(
             scenario=sc["meta.name"],
@@ -170,10 +166,10 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
                  foot_flat_angle=np.float64(body.foot_flat_angle))
         (tmp / "scenario.json").write_text(json.dumps(sc.data, indent=1))
         if figures:
+            title = f"{sc['meta.name']}: {_summary(metrics)}"
+            _panels(body, traj, tmp, title, sc)
             scorecard.figure(traj, body, sc, tmp / "scorecard.png", SCORECARD_SKIP,
                              card=metrics["scorecard"])
-            join, wait = None, join
-            wait()
         (tmp / MARKER).write_text(f"cpg-walk result bundle, cpg_mujoco {__version__}\n")
         # metrics.json last: its presence marks a complete bundle even inside the temp folder.
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1))
@@ -188,11 +184,6 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         else:
             tmp.rename(out)
     except BaseException:
-        if join is not None:
-            try:
-                join()  # the drawing process must be gone before its folder is
-            except RuntimeError:
-                pass  # the error that brought us here is the one to report
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return metrics
@@ -202,37 +193,6 @@ def _panels(body, traj, folder, title, sc):
     from .figures import write_panels  # matplotlib: imported where the drawing is done
 
     write_panels(body, traj, folder, title, sc)
-
-
-def _beside(fn):
-    """Run fn in a forked process (Linux; elsewhere here and now); return a function that waits
-    for it and raises if it failed. On 2 cores the bundle's panels (0.75 s for 60 s) are drawn
-    while this process computes the metrics and the scorecard figure."""
-    if sys.platform != "linux":
-        fn()
-        return lambda: None
-    sys.stdout.flush()
-    sys.stderr.flush()
-    pid = os.fork()
-    if pid == 0:  # pragma: no cover - the child
-        code = 1
-        try:
-            fn()
-            code = 0
-        except KeyboardInterrupt:
-            pass  # the parent got it too and reports it
-        except BaseException:  # noqa: BLE001 - reported by the parent's exit code
-            import traceback
-
-            traceback.print_exc()
-        finally:
-            os._exit(code)
-
-    def wait():
-        _, status = os.waitpid(pid, 0)
-        if os.waitstatus_to_exitcode(status) != 0:
-            raise RuntimeError(f"drawing the panels failed (exit status {status})")
-    return wait
 
 
 def run_metrics(sc, body, traj: dict, outcome) -> dict:
