@@ -100,3 +100,15 @@ def test_isolated_period_is_the_lone_pair_period():
                              np.tile([0.1, 0.0], 7), np.zeros(14), dt=1e-4)
     period, _ = _pair_period(tau, tau_prime, beta, a)
     assert net["oscillates"] and abs(net["period"] - period) / period < 0.01
+
+
+def test_a_network_whose_hips_sit_still_does_not_count_as_oscillating():
+    # flat_walk.toml: its trunk pair oscillates on its own, its hip pairs sit at a fixed point
+    # (hip tau > tau', strong left-right inhibition): not a rhythm generator for the legs.
+    from conftest import FLAT_WALK
+    from cpg_mujoco import scenario
+    from cpg_mujoco.rhythm import scenario_behaviour
+
+    net = scenario_behaviour(scenario.load(FLAT_WALK))
+    assert net["pair_oscillates"][0] and not any(net["pair_oscillates"][1:3])
+    assert not net["oscillates"] and net["period"] is None
