@@ -56,6 +56,11 @@
   <worldbody>
     <light name="sun" pos="0 -2 4" dir="0 0.4 -1" directional="true"/>
     <geom name="floor" type="plane" size="0 0 0.1" material="grid" contype="1" conaffinity="1"/>
+    <!-- Camera 0 (the first camera, being in the world body): a side view that tracks the whole
+         walker's COM (trackcom on the world body: its subtree is the walker, the floor is static)
+         at 3.5 m, level with the COM, so the whole body (head to feet) and a step of ground stay
+         in view. Cameras do not enter the dynamics. -->
+    <camera name="track" mode="trackcom" pos="0 -3.5 0.1" xyaxes="1 0 0 0 0 1"/>
 
     <!-- Pelvis frame at the pelvis COM; its slide joints are the absolute x2, y2 of eq. 1 (the body
          sits at the origin, so qpos[0:2] are world coordinates: use the "stand" keyframe to see it
