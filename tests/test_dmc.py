@@ -11,13 +11,25 @@ from cpg_mujoco.simulation import Simulation
 
 class WalkConformance(test_utils.EnvironmentTestMixin, absltest.TestCase):
     def make_object_under_test(self):
-        return dmc.load("walk", time_limit=0.5)
+        return dmc.load("walk", task_kwargs={"random": 0}, time_limit=0.5)
 
     def make_action_sequence(self):
         spec = self.environment.action_spec()
         rng = np.random.default_rng(0)
         for _ in range(80):  # long enough to fall, so the end of an episode is exercised
             yield rng.uniform(spec.minimum, spec.maximum)
+
+
+class NoStabilityConformance(WalkConformance):
+    def make_object_under_test(self):
+        return dmc.load("walk_no_stability", task_kwargs={"random": 1}, time_limit=0.5)
+
+
+def test_all_tasks_and_stairs_outside_them():
+    assert dmc.ALL_TASKS == ("walk", "walk_no_stability")
+    assert set(dmc.ALL_TASKS) < set(dmc.TASKS) and "stairs" in dmc.TASKS
+    with pytest.raises(ValueError, match="allowed"):
+        dmc.load("run")
 
 
 @pytest.mark.parametrize("task", sorted(dmc.TASKS))
@@ -29,10 +41,46 @@ def test_tasks_load_and_specs_match_observations(task):
     for k, v in ts.observation.items():
         assert v.shape == obs_spec[k].shape and v.dtype == obs_spec[k].dtype, k
     a = env.action_spec()
-    assert a.shape == (8,) and a.dtype == np.float64 and (a.maximum > 0).all()
+    assert a.shape == (8,) and a.dtype == np.float64
+    assert (a.minimum == -1).all() and (a.maximum == 1).all()
     ts = env.step(np.zeros(8))
     for k, v in ts.observation.items():
         obs_spec[k].validate(v)
+    assert 0.0 <= ts.reward <= 1.0
+
+
+def test_suite_style_kwargs():
+    env = dmc.load("walk", task_kwargs={"random": 2, "sigma": 0.0, "target_speed": 1.0},
+                   environment_kwargs={"time_limit": 0.05, "flat_observation": True})
+    ts = env.reset()
+    assert list(ts.observation) == ["observations"] and env.task.target_speed == 1.0
+    n = 0
+    while not ts.last():
+        ts = env.step(np.zeros(8))
+        n += 1
+    assert n == 5 and ts.discount == 1.0  # time limit: truncation, not termination
+    assert dmc.load("walk")._step_limit == pytest.approx(1000)  # the default: 1000 control steps
+
+
+def first_states(env, n):
+    out = []
+    for _ in range(n):
+        env.reset()
+        out.append(env.physics.data.qpos.copy())
+    return np.array(out)
+
+
+def test_initial_states_come_from_the_task_seed():
+    a = first_states(dmc.load("walk", task_kwargs={"random": 7}), 3)
+    b = first_states(dmc.load("walk", task_kwargs={"random": 7}), 3)
+    c = first_states(dmc.load("walk", task_kwargs={"random": 8}), 3)
+    assert np.array_equal(a, b)  # a seed reproduces the episodes
+    assert not np.array_equal(a[0], a[1]) and not np.array_equal(a[0], c[0])  # they differ
+    # the perturbation has the scale asked for: pitch and 7 joints, sigma = 0.02 rad
+    z = first_states(dmc.load("walk", task_kwargs={"random": 7, "sigma": 0.0}), 2)
+    assert np.array_equal(z[0], z[1])
+    d = (a - z[0])[:, 2:]
+    assert 0.002 < np.abs(d).mean() < 0.05
 
 
 def test_determinism_from_a_seed():
@@ -61,9 +109,11 @@ def test_observations_do_not_share_memory():
         assert not np.shares_memory(ts2.observation[k], env.physics.data.qpos), k
 
 
-def test_zero_action_reproduces_the_plain_cpg_walk():
-    env = dmc.load("walk", time_limit=0.3)
+@pytest.mark.parametrize("sigma", [0.0, dmc.SIGMA])
+def test_zero_action_reproduces_the_plain_cpg_walk(sigma):
+    env = dmc.load("walk", task_kwargs={"random": 4, "sigma": sigma}, time_limit=0.3)
     env.reset()
+    seed = env.physics.sim.seeds[0]
     qpos = []
     for _ in range(25):
         ts = env.step(np.zeros(8))
@@ -71,7 +121,8 @@ def test_zero_action_reproduces_the_plain_cpg_walk():
         if ts.last():
             break
     sc = scenario.load(dmc.SCENARIOS / "flat_walk.toml")
-    sim = Simulation(sc.with_overrides({"simulation.record_interval": dmc.CONTROL_TIMESTEP}))
+    sim = Simulation(sc.with_overrides({"simulation.record_interval": dmc.CONTROL_TIMESTEP,
+                                        "simulation.initial_perturbation": sigma}), seeds=[seed])
     sim.run(len(qpos) * dmc.CONTROL_TIMESTEP + 1e-9)
     plain = sim.trajectory()["qpos"][1:len(qpos) + 1]
     n = min(len(plain), len(qpos))
@@ -79,28 +130,70 @@ def test_zero_action_reproduces_the_plain_cpg_walk():
     assert np.array_equal(np.array(qpos[:n]), plain[:n])
 
 
-def test_residual_torque_reaches_the_joints():
+def test_normalised_residual_torque_reaches_the_joints_in_newton_metres():
     env = dmc.load("walk_no_stability", time_limit=0.3)
     env.reset()
-    env.step(np.array([10.0, 0, 0, 0, 0, 0, 0, 0]))
+    env.step(np.array([0.2, 0, 0, 0, 0, 0, 0, 0]))  # 0.2 * 50 N m
     st = env.physics.sim.state
     assert env.physics.data.ctrl[0] == pytest.approx(st.torque[0, 0, 0] + st.torque[0, 1, 0] + 10.0)
     assert env.physics.data.ctrl[0] == st.torque[0, 3, 0]
+    env.step(np.array([0, 0, 0, 0, 0, 0, 0, -0.5]))
+    assert st.u0_offset[0] == -0.5 * dmc.MAX_U0_OFFSET
+    env.step(np.full(8, 3.0))  # clipped to the spec
+    assert (st.extra_torque[0] == dmc.MAX_RESIDUAL_TORQUE).all()
 
 
 def test_episode_ends_on_a_fall_with_zero_discount():
     env = dmc.load("walk", time_limit=5.0)
     env.reset()
-    push = np.array([-50.0, 50.0, 50.0, 50.0, 50.0, 0.0, 0.0, 0.0])  # fold up: trunk back, hips and knees flexed
+    push = np.array([-1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0])  # fold up: trunk back, hips and knees flexed
     for _ in range(500):
         ts = env.step(push)
         if ts.last():
             break
-    assert ts.last() and ts.discount == 0.0 and env.physics.fallen()
+    assert ts.last() and ts.discount == 0.0 and env.physics.fallen() and ts.reward == 0.0
+
+
+def test_reward_rewards_speed_near_the_target_and_low_effort():
+    def mean_reward(target, action):
+        env = dmc.load("walk", task_kwargs={"random": 0, "target_speed": target}, time_limit=1.5)
+        ts, r = env.reset(), []
+        while not ts.last():
+            ts = env.step(action)
+            r.append(ts.reward)
+        return np.mean(r[-50:]), env.physics.cog_velocity()[0]
+
+    zero = np.zeros(8)
+    at_gait, _ = mean_reward(1.13, zero)  # about the plain gait's own speed
+    too_fast, _ = mean_reward(2.0, zero)
+    assert at_gait > 0.8 and too_fast < 0.2
+    small = np.full(8, 0.01)
+    costly, _ = mean_reward(1.13, np.r_[np.full(7, 0.01), 0.6])
+    assert costly < mean_reward(1.13, small)[0]
+
+
+def test_camera_0_tracks_the_whole_body():
+    from dm_control.mujoco.engine import Camera
+
+    env = dmc.load("walk", time_limit=3.0)
+    env.reset()
+    m = env.physics.model
+    assert m.camera(0).name == "track"
+    for _ in range(200):  # 2 s: the walker has left the origin, the camera follows
+        env.step(np.zeros(8))
+    cam = Camera(env.physics, height=240, width=320, camera_id=0)
+    d = env.physics.data
+    pts = [d.xpos[m.body("hat").id] + [0, 0, 0.61]]  # top of the head
+    pts += [d.site_xpos[m.site(s).id] for s in range(m.nsite) if "toe" in m.site(s).name or "heel" in m.site(s).name]
+    assert len(pts) >= 5 and d.qpos[0] > 1.5
+    xy = cam.matrix @ np.c_[np.array(pts), np.ones(len(pts))].T
+    px = xy[:2] / xy[2]
+    assert ((px[0] > 0) & (px[0] < 320) & (px[1] > 0) & (px[1] < 240)).all(), px
 
 
 def test_physics_render_headless():
     env = dmc.load("walk", time_limit=0.1)
     env.reset()
-    img = env.physics.render(height=48, width=64, camera_id="side")
-    assert img.shape == (48, 64, 3) and img.std() > 1
+    for cam in (0, "side"):
+        img = env.physics.render(height=48, width=64, camera_id=cam)
+        assert img.shape == (48, 64, 3) and img.std() > 1

@@ -1,12 +1,50 @@
 """A dm_control environment of the CPG walker, in the style of dm_control's suite.
 
-    env = cpg_mujoco.dmc.load("walk")        # or "walk_no_stability", "stairs"
+    from cpg_mujoco import dmc
+    env = dmc.load("walk", task_kwargs={"random": 0, "sigma": 0.02},
+                   environment_kwargs={"time_limit": 10.0})
     ts = env.reset(); ts = env.step(np.zeros(env.action_spec().shape))
 
-The neurons, feedback and stability controller run at the physics rate inside each control step
-(the compiled loop of cpg_mujoco.simulation steps the Physics' own MjData). The action adds bounded
-residual torques to the 7 joints and offsets the tonic input u0; a zero action is the plain CPG
-walk of the task's scenario, bit for bit. The episode ends on a fall.
+Tasks: ALL_TASKS = ("walk", "walk_no_stability") (the stability controller on / off). "stairs"
+loads too but is not in ALL_TASKS: the gait is not identified for stairs and the plain CPG walk
+falls on the first steps (about 2.2 s), so it is not yet a task one can score.
+
+Dynamics. The neurons, feedback and stability controller run at the physics rate (0.5 ms) inside
+each control step of CONTROL_TIMESTEP = 10 ms (the compiled loop of cpg_mujoco.simulation steps
+the Physics' own MjData between mj_step1 and mj_step2).
+
+Action: 8 numbers in [-1, 1] (clipped), scaled inside to physical units: a[0:7] * 50 N m are
+residual torques added to the 7 joints (lumbar, hip_r, hip_l, knee_r, knee_l, ankle_r, ankle_l),
+a[7] * 2 is an offset of the tonic input u0 of all neurons. A zero action is the plain CPG walk of
+the task's scenario, bit for bit.
+
+Initial state: at each reset the pelvis pitch and the 7 joint angles of the scenario's initial
+posture get independent normal perturbations of standard deviation `sigma` rad (task_kwargs,
+default 0.02), drawn from the task's random state (task_kwargs["random"]: a seed or a
+RandomState), so episodes differ and a seed reproduces them; sigma = 0 gives the scenario's posture.
+
+Reward, in [0, 1] per step (0 after a fall, which ends the episode with discount 0):
+
+    reward = upright * speed * effort
+    upright = tolerance(pelvis height, bounds=(fall height + 0.25 m, inf), margin=0.25)
+    speed   = tolerance(mean forward COM speed over the last second (EMA, 1 s time constant),
+                        bounds=target_speed +- 0.05 m/s, margin=0.3 m/s, gaussian, 0.1 at margin)
+    effort  = 1 - mean(a**2) / 2          (a: the normalised action)
+
+target_speed (task_kwargs, default 1.37 m/s, adults' free walking speed in the project's human
+norms, data/human_gait.toml) is above the plain CPG gait's speed (about 1.13 m/s), so doing nothing is not optimal; the averaged speed is in the observation
+("mean_speed") so the reward is a function of what the agent sees. Baseline returns, 1000 control
+steps (10 s) or to the fall, 10 seeds (benchmarks/dmc_baselines.py; maximum 1000):
+
+    task               zero action             uniform random actions
+    walk               484.2 +- 39.4 (0/10 fell)   264.2 +- 155.7 (9/10 fell)
+    walk_no_stability  174.0 +- 33.3 (10/10 fell)  113.6 +- 39.0 (10/10 fell)
+    stairs             132.4 +- 4.4  (10/10 fell)  117.1 +- 11.3 (10/10 fell)
+
+(mean +- std over seeds 0-9). The plain gait scores 0.48 of the maximum because it walks about
+0.24 m/s slower than the target. Constant u0 offsets (normalised -0.3 to +1, 5 seeds) changed its
+speed by 0.05 m/s at most, and from -0.1 on most episodes fell: reaching the target is left to
+what a policy learns.
 """
 
 from __future__ import annotations
@@ -30,10 +68,17 @@ from .simulation import RUNNING, Simulation
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 TASKS = {"walk": "flat_walk.toml", "walk_no_stability": "flat_walk_no_stability.toml",
          "stairs": "stairs.toml"}
+ALL_TASKS = ("walk", "walk_no_stability")  # "stairs" loads but falls: not a scored task yet
 CONTROL_TIMESTEP = 0.01  # s: 20 physics steps of 0.5 ms
-MAX_RESIDUAL_TORQUE = 50.0  # N m per joint
-MAX_U0_OFFSET = 2.0
-TARGET_SPEED = 1.2  # m/s
+TIME_LIMIT = 10.0  # s: 1000 control steps, as dm_control's suite
+MAX_RESIDUAL_TORQUE = 50.0  # N m per joint at |a| = 1
+MAX_U0_OFFSET = 2.0  # u0 offset at |a| = 1
+SCALE = np.array([MAX_RESIDUAL_TORQUE] * len(JOINTS) + [MAX_U0_OFFSET])
+TARGET_SPEED = 1.37  # m/s: adults' free walking speed (data/human_gait.toml, Perry & Burnfield 2010)
+SPEED_BAND = 0.05  # m/s either side of the target: full speed reward
+SPEED_MARGIN = 0.3  # m/s beyond the band: speed reward 0.1
+SPEED_TIME_CONSTANT = 1.0  # s, of the averaged speed the reward uses (about one stride)
+SIGMA = 0.02  # rad, initial pitch and joint angle perturbation
 
 
 class Physics(mujoco.Physics):
@@ -77,27 +122,37 @@ class Physics(mujoco.Physics):
 
 
 class CPGWalk(base.Task):
-    """Walk forward on the CPG gait; the action adds residual torques and a u0 offset."""
+    """Walk forward at target_speed with little residual effort, on top of the CPG gait."""
 
-    def __init__(self, scenario, random=None):
+    def __init__(self, scenario, target_speed: float = TARGET_SPEED, random=None):
         self.scenario = scenario
+        self.target_speed = float(target_speed)
+        self._mean_speed = 0.0
+        self._effort = 1.0
         super().__init__(random=random)
 
     def initialize_episode(self, physics):
         physics.sim.seeds = [int(self.random.randint(2**31 - 1))]
         physics.sim.reset()
+        self._mean_speed = float(physics.cog_velocity()[0])
+        self._effort = 1.0
         super().initialize_episode(physics)
 
     def action_spec(self, physics):
-        hi = np.array([MAX_RESIDUAL_TORQUE] * len(JOINTS) + [MAX_U0_OFFSET])
-        return specs.BoundedArray(shape=hi.shape, dtype=np.float64, minimum=-hi, maximum=hi,
-                                  name="residual_torques_and_u0_offset")
+        n = len(SCALE)
+        return specs.BoundedArray(shape=(n,), dtype=np.float64, minimum=-np.ones(n),
+                                  maximum=np.ones(n), name="normalised_residual_torques_and_u0_offset")
 
     def before_step(self, action, physics):
-        a = np.clip(np.asarray(action, float), -self.action_spec(physics).maximum,
-                    self.action_spec(physics).maximum)
-        physics.sim.state.extra_torque[0] = a[:7]
-        physics.sim.state.u0_offset[0] = a[7]
+        a = np.clip(np.asarray(action, float), -1.0, 1.0)
+        physical = a * SCALE
+        physics.sim.state.extra_torque[0] = physical[:7]
+        physics.sim.state.u0_offset[0] = physical[7]
+        self._effort = 1.0 - 0.5 * float(np.mean(a * a))
+
+    def after_step(self, physics):
+        k = CONTROL_TIMESTEP / SPEED_TIME_CONSTANT
+        self._mean_speed += k * (float(physics.cog_velocity()[0]) - self._mean_speed)
 
     def get_observation(self, physics):
         obs = collections.OrderedDict()
@@ -105,17 +160,21 @@ class CPGWalk(base.Task):
         obs["joint_velocities"] = physics.joint_velocities()
         obs["pelvis"] = physics.pelvis()
         obs["cog_velocity"] = physics.cog_velocity()
+        obs["mean_speed"] = np.array([self._mean_speed])
         obs["neuron_outputs"] = physics.neuron_outputs()
         obs["global_state"] = physics.global_state()
         return obs
 
     def get_reward(self, physics):
+        if physics.fallen():
+            return 0.0
         fall = self.scenario["fall.pelvis_height"]
         upright = rewards.tolerance(physics.pelvis()[1], bounds=(fall + 0.25, np.inf),
                                     margin=0.25)
-        forward = rewards.tolerance(physics.cog_velocity()[0], bounds=(TARGET_SPEED, np.inf),
-                                    margin=TARGET_SPEED, value_at_margin=0.0, sigmoid="linear")
-        return float(upright * forward) * (0.0 if physics.fallen() else 1.0)
+        speed = rewards.tolerance(self._mean_speed, bounds=(self.target_speed - SPEED_BAND,
+                                                            self.target_speed + SPEED_BAND),
+                                  margin=SPEED_MARGIN, value_at_margin=0.1, sigmoid="gaussian")
+        return float(upright * speed * self._effort)
 
     def get_termination(self, physics):
         if physics.fallen():
@@ -123,14 +182,26 @@ class CPGWalk(base.Task):
         return None
 
 
-def load(task_name: str, task_kwargs=None, environment_kwargs=None, time_limit: float = 20.0):
-    """An Environment for one of TASKS (dm_control suite style)."""
+def load(task_name: str, task_kwargs=None, environment_kwargs=None,
+         time_limit: float | None = None):
+    """An Environment for one of TASKS, as dm_control.suite.load.
+
+    task_kwargs: random (seed or RandomState), sigma (rad), target_speed (m/s).
+    environment_kwargs: passed to control.Environment (time_limit, default TIME_LIMIT; flat_observation;
+    control_timestep, default CONTROL_TIMESTEP; ...). `time_limit` here is a shortcut for it."""
     if task_name not in TASKS:
         raise ValueError(f"task {task_name!r}: allowed: {', '.join(TASKS)}")
+    task_kwargs = dict(task_kwargs or {})
+    sigma = float(task_kwargs.pop("sigma", SIGMA))
     sc = scenario_mod.load(SCENARIOS / TASKS[task_name])
+    sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     body = build_model(sc)
     physics = Physics(mujoco.wrapper.MjData(MjModel(body.model)))
     physics.attach(sc, body)
-    task = CPGWalk(sc, **(task_kwargs or {}))
-    return control.Environment(physics, task, time_limit=time_limit,
-                               control_timestep=CONTROL_TIMESTEP, **(environment_kwargs or {}))
+    task = CPGWalk(sc, **task_kwargs)
+    env_kwargs = dict(environment_kwargs or {})
+    if time_limit is not None:
+        env_kwargs["time_limit"] = time_limit
+    env_kwargs.setdefault("time_limit", TIME_LIMIT)
+    env_kwargs.setdefault("control_timestep", CONTROL_TIMESTEP)
+    return control.Environment(physics, task, **env_kwargs)
