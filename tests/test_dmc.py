@@ -1,4 +1,10 @@
-"""The dm_control environment: dm_env conformance, suite-style checks, zero action = plain walk."""
+"""The dm_control environment: dm_env conformance, suite-style checks, zero action = plain walk,
+and the Gymnasium wrapper (gymnasium's check_env, use without importing cpg_mujoco first)."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -197,3 +203,41 @@ def test_physics_render_headless():
     for cam in (0, "side"):
         img = env.physics.render(height=48, width=64, camera_id=cam)
         assert img.shape == (48, 64, 3) and img.std() > 1
+
+
+def test_gymnasium_check_env():
+    gymnasium = pytest.importorskip("gymnasium")  # the test extra installs it
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("cpg_mujoco.gym_env:CPGWalk-v0", render_mode="rgb_array", width=64,
+                         height=48, environment_kwargs={"time_limit": 0.3}).unwrapped
+    check_env(env, skip_render_check=False)
+    obs, _ = env.reset(seed=3)
+    assert env.observation_space.contains(obs) and env.render().shape == (48, 64, 3)
+    n, done = 0, False
+    while not done:
+        obs, r, term, trunc, _ = env.step(np.zeros(8, np.float32))
+        n, done = n + 1, term or trunc
+    assert trunc and not term and n == 30
+
+
+def test_gymnasium_make_without_importing_cpg_mujoco_first():
+    """A fresh interpreter: gymnasium.make by "module:id" imports cpg_mujoco, which sets
+    MUJOCO_GL before mujoco loads; rendering then works headless."""
+    pytest.importorskip("gymnasium")
+    code = ("import sys, gymnasium, numpy as np\n"
+            "assert 'mujoco' not in sys.modules and 'cpg_mujoco' not in sys.modules\n"
+            "env = gymnasium.make('cpg_mujoco.gym_env:CPGWalk-v0', render_mode='rgb_array',"
+            " width=64, height=48)\n"
+            "obs, _ = env.reset(seed=0)\n"
+            "obs, r, term, trunc, _ = env.step(env.action_space.sample())\n"
+            "img = env.render()\n"
+            "assert img.shape == (48, 64, 3) and img.std() > 1\n"
+            "print('ok', obs.shape)\n")
+    environ = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    environ["PYTHONPATH"] = os.pathsep.join([src, environ.get("PYTHONPATH", "")])
+    out = subprocess.run([sys.executable, "-c", code], env=environ, capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.startswith("ok")
