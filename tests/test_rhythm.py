@@ -54,7 +54,7 @@ def test_estimate_rejects_non_oscillating_parameters():
 
 def test_full_network_alternates_without_feedback(flat):
     nr = flat["neurons"]
-    from cpg_mujoco.simulation import _per_neuron
+    from cpg_mujoco.rhythm import per_neuron as _per_neuron
 
     t, u, _ = simulate(nr["initial_u"], nr["initial_v"], np.array(nr["weights"]),
                        _per_neuron(nr["tau"]), _per_neuron(nr["tau_prime"]),

@@ -147,9 +147,12 @@ def _pair_period(t, x):
     return float(np.mean(np.diff(t[up]))) if len(up) >= 3 else None
 
 
-def per_neuron(table: dict, joint_types=("trunk", "hip", "hip", "knee", "knee", "ankle", "ankle")):
-    """A per-joint-type table {trunk, hip, knee, ankle} -> the 14 per-neuron values (pair order)."""
-    return np.repeat(np.array([table[t] for t in joint_types], float), 2)
+def per_neuron(table: dict) -> np.ndarray:
+    """A per-joint-type table {trunk, hip, knee, ankle} -> the 14 per-neuron values (pair order:
+    each pair's two neurons share their joint's value)."""
+    from .scenario import per_joint
+
+    return np.repeat(per_joint(table), 2)
 
 
 def scenario_behaviour(scenario) -> dict:

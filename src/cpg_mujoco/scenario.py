@@ -16,8 +16,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 JOINT_TYPES = ("trunk", "hip", "knee", "ankle")
 JOINTS = ("lumbar", "hip_r", "hip_l", "knee_r", "knee_l", "ankle_r", "ankle_l")
+JOINT_TYPE_OF = (0, 1, 1, 2, 2, 3, 3)  # joint (pair) index -> index into JOINT_TYPES
+
+
+def per_joint(table: dict) -> np.ndarray:
+    """A per-joint-type table {trunk, hip, knee, ankle} -> its 7 values in joint (pair) order."""
+    return np.array([table[JOINT_TYPES[t]] for t in JOINT_TYPE_OF], float)
+
+
 INF = math.inf
 
 

@@ -41,6 +41,7 @@ import numpy as np
 from .analysis import contacts, strikes
 from .body import POINTS, Body
 from .environment import TERRAIN_FLAT, TERRAIN_STAIRS, surface_height
+from .scenario import per_joint
 
 NORMS_FILE = Path(__file__).with_name("data") / "human_gait.toml"
 FLIGHT_MIN = 0.005  # s: shortest unloaded interval counted as flight
@@ -160,8 +161,7 @@ def measure(traj: dict, body: Body, scenario, skip: float = 5.0) -> dict:
                                       if (b - a) / fs >= FLIGHT_MIN - 1e-9))
     fz = traj["ground_force"][:, :, 1].sum(axis=1) / body_weight(body)
     out["peak_vertical_force"] = float(lowpass(fz, fs)[steady].max())
-    limit = np.array([scenario["torques.limit"][jt] for jt in
-                      ("trunk", "hip", "hip", "knee", "knee", "ankle", "ankle")])
+    limit = per_joint(scenario["torques.limit"])
     muscle = (traj["torque_active"] + traj["torque_stability"])[steady]
     at_ceiling = (np.abs(muscle) >= limit * (1 - 1e-9)).mean(axis=0)
     out["torque_at_ceiling"] = float(at_ceiling.max())

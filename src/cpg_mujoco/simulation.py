@@ -37,8 +37,8 @@ from . import environment, stability
 from .body import FALL_SENSORS, POINTS, Body, absolute_angles, build_model, initial_state
 from .feedback import sensory_input
 from .gait_state import FLIGHT, global_state
-from .rhythm import euler_step, outputs
-from .scenario import JOINT_TYPES, Scenario, ScenarioError
+from .rhythm import euler_step, outputs, per_neuron
+from .scenario import Scenario, ScenarioError, per_joint
 from .torques import active_torque, passive_torque
 
 # MuJoCo's C API, called from compiled code by symbol name (cacheable, unlike ctypes globals).
@@ -93,15 +93,6 @@ class Params:
                 self.joint, self.V, self.stab, self.ground, self.fall, self.divergence)
 
 
-def _per_neuron(table: dict) -> np.ndarray:
-    per_pair = np.array([table[JOINT_TYPES[t]] for t in (0, 1, 1, 2, 2, 3, 3)], float)
-    return np.repeat(per_pair, 2)
-
-
-def _per_joint(table: dict) -> np.ndarray:
-    return np.array([table[JOINT_TYPES[t]] for t in (0, 1, 1, 2, 2, 3, 3)], float)
-
-
 def pack(scenarios: Sequence[Scenario], bodies: Sequence[Body]) -> Params:
     """Scenario values -> parameter arrays in the units the loop uses (rad, s, N m)."""
     rows = []
@@ -110,19 +101,19 @@ def pack(scenarios: Sequence[Scenario], bodies: Sequence[Body]) -> Params:
         dt = sc["simulation.timestep"]
         rows.append(dict(
             weights=np.array(nr["weights"], float),
-            tau=_per_neuron(nr["tau"]),
-            tau_prime=_per_neuron(nr["tau_prime"]),
+            tau=per_neuron(nr["tau"]),
+            tau_prime=per_neuron(nr["tau_prime"]),
             beta=np.full(14, nr["beta"]),
             u0=np.full(14, nr["u0"]),
             feedback=np.array([fb[f"q{i}"] for i in range(1, 10)]
                               + [fb["trunk_reference"] * math.pi, fb["foot_flat_angle"]]),
             joint=np.array([
-                _per_joint(sc["torques.gain"]),
-                np.radians(_per_joint(sc["passive.lower"])),
-                np.radians(_per_joint(sc["passive.upper"])),
-                _per_joint(sc["passive.stiffness"]),
-                _per_joint(sc["passive.limit_damping"]),
-                _per_joint(sc["torques.limit"]),
+                per_joint(sc["torques.gain"]),
+                np.radians(per_joint(sc["passive.lower"])),
+                np.radians(per_joint(sc["passive.upper"])),
+                per_joint(sc["passive.stiffness"]),
+                per_joint(sc["passive.limit_damping"]),
+                per_joint(sc["torques.limit"]),
             ]),
             V=np.array(st["V"], float),
             stab=np.array([
