@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 
 from .analysis import contacts, strikes
-from .body import POINTS, Body
+from .body import Body
 from .environment import TERRAIN_FLAT, TERRAIN_STAIRS, surface_height
 from .scenario import per_joint
 
@@ -319,4 +319,4 @@ def figure(traj: dict, body: Body, scenario, out: Path, skip: float = 5.0, card:
 
 
 __all__ = ["norms", "measure", "evaluate", "penalty", "effort", "format_table", "figure",
-           "cycle_profiles", "body_weight", "POINTS"]
+           "cycle_profiles", "body_weight"]
