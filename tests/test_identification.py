@@ -147,3 +147,19 @@ def test_several_starts_score_the_mean_over_perturbed_starts(flat):
         singles.append(s1)
     assert len(terms["starts"]) == 3 and len(set(singles)) == 3
     assert s == pytest.approx(np.mean(singles))
+
+
+def test_start_seed_moves_the_searched_starts(flat):
+    """start_seed = 7 evaluates seeds 7 and 8, not 0 and 1 (those `cpg-walk starts` judges on)."""
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import Objective
+
+    (s, _), = evaluate_chunk([flat], Objective(duration=0.2, starts=2, start_sigma=0.05, start_seed=7))
+    singles = []
+    for seed in (7, 8):
+        sc = flat.with_overrides({"simulation.initial_perturbation": 0.05, "simulation.seed": seed})
+        singles.append(evaluate_chunk([sc], Objective(duration=0.2))[0][0])
+    (s0, _), = evaluate_chunk([flat], Objective(duration=0.2, starts=2, start_sigma=0.05))
+    assert s == pytest.approx(np.mean(singles)) and s != s0
+    with pytest.raises(ValueError, match="objective.start_seed"):
+        Objective.from_table({"start_seed": -1})

@@ -224,7 +224,8 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
         if k > 1:
             sc = sc.with_overrides({"simulation.initial_perturbation": objective.start_sigma})
         runs += [sc] * k
-        seeds += list(range(k)) if k > 1 else [sc["simulation.seed"]]
+        seeds += (list(range(objective.start_seed, objective.start_seed + k)) if k > 1
+                  else [sc["simulation.seed"]])
     n_on = len(runs)
     if objective.pair:
         runs += [sc.with_overrides({"stability.enabled": False}) for sc in runs]

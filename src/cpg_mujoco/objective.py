@@ -22,8 +22,9 @@ Penalties are scaled by the fraction of T walked so a quick fall cannot buy a go
 avoiding them.
 
 With `starts = K` > 1 every candidate walks from K starts, perturbed with `start_sigma` rad
-(seeds 0..K-1, as `cpg-walk starts`), and its score is the mean over them: the search then
-prefers gaits with a basin of attraction over lucky single walks.
+(seeds start_seed..start_seed+K-1; `cpg-walk starts` uses 0..N-1, so a start_seed of 1000 keeps
+the search's starts apart from the ones a gait is judged on), and its score is the mean over them:
+the search then prefers gaits with a basin of attraction over lucky single walks.
 
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
@@ -72,6 +73,7 @@ class Objective:
     off: float = 1.0
     starts: int = 1
     start_sigma: float = 0.0
+    start_seed: int = 0
     stance: float = 0.0
     target_stance: float = 0.6
     scorecard: float = 0.0
@@ -96,7 +98,11 @@ class Objective:
                 raise ValueError(f"objective.{flag}: expected true or false, got {getattr(obj, flag)!r}")
         if not isinstance(obj.starts, int) or isinstance(obj.starts, bool) or not 1 <= obj.starts <= 1000:
             raise ValueError(f"objective.starts: {obj.starts!r} is out of range; allowed: an integer in [1, 1000]")
-        for name in known - {"pair", "starts", "require_oscillation"}:
+        if (not isinstance(obj.start_seed, int) or isinstance(obj.start_seed, bool)
+                or not 0 <= obj.start_seed < 2**31):
+            raise ValueError(f"objective.start_seed: {obj.start_seed!r} is out of range; allowed: an "
+                             "integer in [0, 2**31)")
+        for name in known - {"pair", "starts", "start_seed", "require_oscillation"}:
             v = getattr(obj, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
