@@ -344,6 +344,48 @@ def _starts(args) -> int:
     return 0
 
 
+def _convergence(args) -> int:
+    import json
+
+    from . import convergence
+    from .recorder import check_output_file
+
+    try:
+        dts = ([float(x) * 1e-3 for x in args.dt.split(",")] if args.dt
+               else list(convergence.DEFAULT_TIMESTEPS))
+    except ValueError:
+        raise UsageError(f"--dt: {args.dt!r} is not a comma-separated list of numbers (ms)") from None
+    for dt in dts:
+        if not 1e-5 <= dt <= 0.01:
+            raise UsageError(f"--dt: {dt * 1e3:g} ms is out of range; allowed: [0.01, 10] ms")
+    scenarios = [scenario_mod.load(p) for p in args.scenarios]
+    for sc in scenarios:
+        rec = sc["simulation.record_interval"]
+        if rec < max(dts) - 1e-12 or any(abs(rec / dt - round(rec / dt)) > 1e-6 for dt in dts):
+            raise UsageError(f"--dt: every time step must divide {sc['meta.name']}'s "
+                             f"simulation.record_interval ({rec * 1e3:g} ms)")
+    if args.out:
+        check_output_file(args.out, suffixes=(".json",))
+    for sc in scenarios:
+        _memory(args, args.starts + 1, sc.with_overrides({"simulation.timestep": min(dts)}),
+                args.duration)
+    total = len(scenarios) * len(dts)
+    done = [0]
+
+    def progress(r):
+        done[0] += 1
+        print(f"[{done[0]}/{total}] {r['scenario']} dt {r['timestep'] * 1e3:g} ms: "
+              + (f"fell at {r['fall_time']:.2f} s" if r["fell"] else "walked")
+              + f", {r['distance']:.2f} m, starts {r['starts_walked']}/{r['starts']}", flush=True)
+
+    report = convergence.study(scenarios, dts, starts=args.starts, sigma=args.sigma,
+                               duration=args.duration, workers=args.workers, progress=progress)
+    print(convergence.format_table(report))
+    if args.out:
+        Path(args.out).write_text(json.dumps(report, indent=1))
+    return 0
+
+
 def main(argv=None) -> int:
     p = _Parser(prog="cpg-walk", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -426,6 +468,19 @@ def main(argv=None) -> int:
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.set_defaults(func=_starts)
+    g = sub.add_parser("convergence", help="time-step convergence study: each scenario at several "
+                       "simulation.timestep values against the finest (docs/timestep.md)")
+    g.add_argument("scenarios", nargs="+")
+    g.add_argument("--dt", help="comma-separated time steps in ms (default 1,0.5,0.25,0.1)")
+    g.add_argument("--starts", type=_number(int, 0, 10000), default=20,
+                   help="perturbed starts per scenario and time step")
+    g.add_argument("--sigma", type=_number(float, 0.0, 0.5), default=0.02, help="rad")
+    g.add_argument("--duration", type=pos, help="override simulation.duration (s)")
+    g.add_argument("--workers", type=_number(int, 0, 1024), default=0, help="processes (0 = all cores)")
+    g.add_argument("--memory-limit", **mem)
+    g.add_argument("--out", help="JSON file")
+    g.set_defaults(func=_convergence)
+
     e = sub.add_parser("export", help="a bundle as OpenSim .mot files (coordinates and ground "
                        "loads) or a CSV table (docs/export.md)")
     e.add_argument("bundle", help="result bundle folder")
