@@ -344,6 +344,30 @@ def _starts(args) -> int:
     return 0
 
 
+def _reproduce(args) -> int:
+    from . import reproduce
+    from .recorder import OutputError
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out} is a file; allowed: a folder (created, or resumed)")
+    r = reproduce.reproduce(out, quick=args.quick, workers=args.workers,
+                            log=lambda m: print(m, flush=True))
+    if args.video:
+        from .render import RenderUnavailable
+        try:
+            reproduce.videos(out)
+        except RenderUnavailable as exc:
+            print(f"cpg-walk: cannot render the videos: {exc}", file=sys.stderr)
+            return 4
+    passed = sum(c["passed"] for c in r["claims"])
+    print(f"{passed}/{len(r['claims'])} of the paper's claims reproduced; report in "
+          f"{out / 'report.md'} and {out / 'report.html'} ({r['elapsed_s']:.0f} s)")
+    for c in r["claims"]:
+        print(f"  {'PASS' if c['passed'] else 'FAIL'}  {c['claim']}: {c['result']}")
+    return 0
+
+
 def _convergence(args) -> int:
     import json
 
@@ -468,6 +492,15 @@ def main(argv=None) -> int:
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.set_defaults(func=_starts)
+    q = sub.add_parser("reproduce", help="the paper's experiments and a report of its claims "
+                       "beside the measurements (docs/reproduction.md); resumes in --out")
+    q.add_argument("--out", required=True, help="folder (bundles, figures, report.md/.html)")
+    q.add_argument("--quick", action="store_true", help="shorter runs and fewer starts")
+    q.add_argument("--video", action="store_true", help="also render the four runs' videos")
+    q.add_argument("--workers", type=_number(int, 0, 1024), default=0,
+                   help="processes for the perturbed starts (0 = all cores)")
+    q.set_defaults(func=_reproduce)
+
     g = sub.add_parser("convergence", help="time-step convergence study: each scenario at several "
                        "simulation.timestep values against the finest (docs/timestep.md)")
     g.add_argument("scenarios", nargs="+")
