@@ -231,9 +231,12 @@ def _validate(data: dict, schema: dict, prefix: str = "") -> dict:
 
 
 def _merge(base: dict, over: dict) -> dict:
+    """``over`` merged onto ``base`` entry by entry at every depth: a partial table (``[stability]``
+    with one key, ``[initial.joints]`` with two joints) replaces only the entries it names; lists
+    (vectors, the weight matrix) are replaced whole."""
     out = copy.deepcopy(base)
     for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict) and k not in ("joints",):
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
             out[k] = _merge(out[k], v)
         else:
             out[k] = copy.deepcopy(v)
