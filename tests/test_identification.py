@@ -64,9 +64,20 @@ def test_search_stays_in_bounds_and_writes_a_scenario_with_provenance(search_fil
     vals = summary["parameters"]
     for p in cfg.parameters:
         assert p.lo <= vals[p.name] <= p.hi
-    best = scenario.load(out / "best.toml")  # a complete, valid scenario
+    best = scenario.load(out / "best.toml")  # base + changes, resolving to a valid scenario
     assert best["neurons.u0"] == pytest.approx(vals["neurons.u0"])
     assert "seed 3" in best["meta.source"] and "generation" in best["meta.source"]
+    expected = set_parameters(cfg.base, cfg.parameters, [vals[p.name] for p in cfg.parameters])
+    assert best.data == {**expected.data, "meta": {**expected.data["meta"],
+                                                   "source": best["meta.source"]}}
+    text = (out / "best.toml").read_text()
+    raw = tomllib.loads(text)  # only the base, the provenance and the searched keys
+    assert (out / raw["base"]).resolve() == cfg.base.path
+    assert raw["meta"] == {"source": best["meta.source"]}
+    assert set(raw) == {"base", "meta", "neurons", "torques"}
+    assert set(raw["neurons"]) == {"u0", "weights"} and raw["torques"] == {"gain": {"hip": vals["torques.gain.hip"]}}
+    assert text.startswith("# Identified by cpg-walk identify search.toml (seed 3")
+    assert "# Searched keys: neurons.u0, torques.gain.hip, hip_coupling" in text
     hist = [json.loads(x) for x in (out / "history.jsonl").read_text().splitlines()]
     assert [h["generation"] for h in hist] == [1, 2, 3]
     assert summary["score"] >= max(h["best"] for h in hist)  # the start point counts too

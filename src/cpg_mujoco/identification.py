@@ -11,8 +11,8 @@ bounded to that box), starts from the base scenario's values, and evaluates each
 candidates together: split over local worker processes (default) or over a Dask cluster, each
 chunk one batched Simulation. After each generation it checkpoints (CMA state, global RNG state,
 best so far) atomically; `--resume` continues after a kill and reproduces the uninterrupted run.
-The best candidate is written as a complete scenario file whose meta.source records the search
-file, seed, generation and objective value.
+The best candidate is written as its base scenario plus changes (``base`` and the searched keys)
+whose meta.source records the search file, seed, generation and objective value.
 """
 
 from __future__ import annotations
@@ -424,22 +424,39 @@ def plot_history(history_path: Path, png: Path) -> None:
     plt.close(fig)
 
 
+def searched_tables(data: dict, params: list[Parameter]) -> dict:
+    """The part of scenario ``data`` that the parameters' keys name, as nested tables: a key into
+    a list (``neurons.weights[2][4]``, ``stability.V[*]``) takes the whole list, since a base +
+    changes file replaces lists whole."""
+    out: dict = {}
+    for p in params:
+        for key in p.keys:
+            path = [part for part in _split(key) if isinstance(part, str) and part != "*"]
+            node, src = out, data
+            for part in path[:-1]:
+                node, src = node.setdefault(part, {}), src[part]
+            node[path[-1]] = copy.deepcopy(src[path[-1]])
+    return out
+
+
 def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
-    """Write best.toml (a complete scenario with provenance) and best.json."""
+    """Write best.toml and best.json. best.toml is the base scenario plus changes: ``base`` (the
+    search's scenario, relative to DIR), meta.source (the provenance) and the searched keys, under
+    a comment header naming the search, its seed and the objective; the file resolves to the best
+    candidate exactly (scenario._merge)."""
     import tomli_w
 
     sc = set_parameters(cfg.base, cfg.parameters, best["values"])
-    data = copy.deepcopy(sc.data)
-    data["body"]["model"] = os.path.relpath(sc.resolve(data["body"]["model"]), out)
     provenance = (f"cpg-walk identify {cfg.path.name} (seed {cfg.seed}, generation "
                   f"{best['generation']} of {cfg.generations}, population {cfg.population}, "
                   f"objective {best['score']:.4f})")
-    data["meta"]["source"] = provenance
-    rel = lambda p: os.path.relpath(p, out.resolve()) if p else None  # noqa: E731
+    rel = lambda p: Path(os.path.relpath(p, out.resolve())).as_posix() if p else None  # noqa: E731
+    changes = {"base": rel(cfg.base.path), "meta": {"source": provenance},
+               **searched_tables(sc.data, cfg.parameters)}
     header = (f"# Identified by {provenance}.\n# Search file: {rel(cfg.path)}\n"
               f"# Base scenario: {rel(cfg.base.path)}\n# Searched keys: "
               + ", ".join(p.name for p in cfg.parameters) + "\n")
-    _atomic_write(out / "best.toml", (header + tomli_w.dumps(data)).encode())
+    _atomic_write(out / "best.toml", (header + tomli_w.dumps(changes)).encode())
     summary = {"provenance": provenance, "score": best["score"], "generation": best["generation"],
                "parameters": {p.name: v for p, v in zip(cfg.parameters, best["values"])},
                "terms": best["terms"]}
