@@ -4,11 +4,12 @@ fixtures/scenario_digests.json, so rewriting a file as base + changes cannot mov
 import hashlib
 import json
 import os
+import tomllib
 from pathlib import Path
 
 import pytest
 
-from cpg_mujoco import scenario
+from cpg_mujoco import scenario, scenario_toml
 from conftest import ROOT
 
 DIGESTS = json.loads((Path(__file__).parent / "fixtures" / "scenario_digests.json").read_text())
@@ -40,3 +41,38 @@ def test_partial_tables_merge_per_entry(tmp_path):
     for key in ("initial", "stability", "neurons"):
         a[key] = b[key] = None
     assert a == b
+
+
+SHIPPED = sorted((ROOT / "scenarios").glob("*.toml")) + sorted((ROOT / "scenarios" / "identified").glob("*.toml"))
+ROOTS = {"taga1991_start.toml"}  # the one scenario with no base: every value, with its source
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.relative_to(ROOT / "scenarios").as_posix())
+def test_scenario_files_are_base_plus_changes(path):
+    text = path.read_text()
+    if path.name in ROOTS:
+        assert "base" not in tomllib.loads(text)
+        return
+    assert "base" in tomllib.loads(text), f"{path.name}: no base"
+    assert len(text.splitlines()) < 100, f"{path.name}: {len(text.splitlines())} lines"
+
+
+def test_changes_and_dumps_give_a_file_that_resolves_to_the_same_data(tmp_path):
+    """What the identified files were rewritten with: the diff against a base, written compactly."""
+    base_path = ROOT / "scenarios" / "identified" / "human_pair.toml"
+    target = scenario.load(ROOT / "scenarios" / "identified" / "human_legs_c.toml")
+    diff = scenario_toml.changes(target.data, scenario.load(base_path).data)
+    assert set(diff) == {"meta", "neurons", "feedback", "torques", "stability", "initial"}
+    assert set(diff["initial"]["joints"]) == {"hip_r", "hip_l", "knee_l"}
+    p = tmp_path / "x.toml"
+    p.write_text(scenario_toml.dumps({"base": base_path.as_posix(), **diff}))
+    assert scenario.load(p).data == target.data
+    assert scenario_toml.changes(target.data, target.data) == {}
+    assert scenario_toml.changes({"a": 1.0}, {"a": 1}) == {"a": 1.0}  # a type change is a change
+
+
+def test_dumps_round_trips_awkward_values():
+    data = {"base": 'a "quoted" path\\x', "t": {"inf": float("inf"), "neg": -0.0, "flag": True,
+                                                "deep": {"x": [1, 2], "m": [[1.5, 2.5], [3.0, 4.0]]},
+                                                "long": {f"k{i}": 1.0 / 3 for i in range(8)}}}
+    assert tomllib.loads(scenario_toml.dumps(data)) == data

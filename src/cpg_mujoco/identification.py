@@ -444,7 +444,7 @@ def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
     search's scenario, relative to DIR), meta.source (the provenance) and the searched keys, under
     a comment header naming the search, its seed and the objective; the file resolves to the best
     candidate exactly (scenario._merge)."""
-    import tomli_w
+    from .scenario_toml import dumps
 
     sc = set_parameters(cfg.base, cfg.parameters, best["values"])
     provenance = (f"cpg-walk identify {cfg.path.name} (seed {cfg.seed}, generation "
@@ -456,7 +456,7 @@ def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
     header = (f"# Identified by {provenance}.\n# Search file: {rel(cfg.path)}\n"
               f"# Base scenario: {rel(cfg.base.path)}\n# Searched keys: "
               + ", ".join(p.name for p in cfg.parameters) + "\n")
-    _atomic_write(out / "best.toml", (header + tomli_w.dumps(changes)).encode())
+    _atomic_write(out / "best.toml", (header + dumps(changes)).encode())
     summary = {"provenance": provenance, "score": best["score"], "generation": best["generation"],
                "parameters": {p.name: v for p, v in zip(cfg.parameters, best["values"])},
                "terms": best["terms"]}
