@@ -351,7 +351,8 @@ def main(argv=None) -> int:
     mem = dict(type=pos, metavar="GIB", help="memory limit of the trajectory buffers (default: "
                "half the physical memory, or $CPG_WALK_MEMORY_LIMIT_GIB)")
     r = sub.add_parser("run", help="simulate a scenario and write a result bundle")
-    r.add_argument("scenario", help="scenario TOML file (see scenarios/README.md)")
+    r.add_argument("scenario", help="scenario TOML file, or the name of a shipped scenario "
+                   "(flat_walk, identified/human_pair; see scenarios/README.md)")
     r.add_argument("--out", required=True, help="bundle folder to create")
     r.add_argument("--duration", type=pos, help="override simulation.duration (s)")
     r.add_argument("--seed", type=_number(int, 0, 2**31 - 1), help="override simulation.seed")

@@ -50,7 +50,6 @@ what a policy learns.
 from __future__ import annotations
 
 import collections
-from pathlib import Path
 
 import numpy as np
 from dm_control import mujoco
@@ -60,12 +59,12 @@ from dm_control.suite import base
 from dm_control.utils import rewards
 from dm_env import specs
 
-from . import scenario as scenario_mod
+from . import resources, scenario as scenario_mod
 from .body import build_model
 from .scenario import JOINTS
 from .simulation import RUNNING, Simulation
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+SCENARIOS = resources.SCENARIOS  # the shipped scenarios, installed or in a checkout
 TASKS = {"walk": "flat_walk.toml", "walk_no_stability": "flat_walk_no_stability.toml",
          "stairs": "stairs.toml"}
 ALL_TASKS = ("walk", "walk_no_stability")  # "stairs" loads but falls: not a scored task yet

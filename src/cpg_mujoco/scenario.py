@@ -343,9 +343,25 @@ def _read_raw(path: Path, seen: tuple = ()) -> dict:
     return _merge(_read_raw(path.parent / base, seen + (path,)), raw)
 
 
+def locate(path: str | Path) -> Path:
+    """The scenario file ``path`` names: the file itself if it exists, else the shipped scenario of
+    that name (cpg_mujoco.resources: ``flat_walk``, ``identified/human_pair``)."""
+    from .resources import named_scenario, scenario_names
+
+    p = Path(path)
+    if p.exists():
+        return p
+    named = named_scenario(str(path))
+    if named is not None:
+        return named
+    raise ScenarioError(f"scenario file not found: {p.resolve()}, nor is {str(path)!r} the name of "
+                        f"a shipped scenario; names: {', '.join(scenario_names())}")
+
+
 def load(path: str | Path) -> Scenario:
-    """Read and validate a scenario file (following its ``base`` chain)."""
-    path = Path(path)
+    """Read and validate a scenario file (following its ``base`` chain); a path that does not
+    exist may name a shipped scenario instead (`locate`)."""
+    path = locate(path)
     try:
         return from_dict(_read_raw(path), path.resolve())
     except ScenarioError as exc:

@@ -17,17 +17,16 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
 from numba import njit
 
 from .. import environment
+from ..resources import MODELS
 from ..scenario import JOINT_TYPE_OF as _TYPE_OF, JOINT_TYPES, JOINTS, Scenario, ScenarioError
 
-ROOT = Path(__file__).resolve().parents[3]
-DEFAULT_MODEL = ROOT / "models" / "biped_planar.xml"
+DEFAULT_MODEL = MODELS / "biped_planar.xml"
 JOINT_TYPE_OF = np.array(_TYPE_OF)  # pair/joint index -> trunk, hip, knee, ankle
 POINTS = ("heel_r", "heel_l", "toe_r", "toe_l")  # x_f1, x_f2, x_f3, x_f4
 FALL_SENSORS = ("touch_hat", "touch_head", "touch_pelvis", "touch_thigh_r", "touch_thigh_l",
