@@ -131,3 +131,45 @@ def test_foot_points_match_mujoco_sites(body, setup):
     th = A @ d.qpos + c
     for p in analytic.POINTS:
         assert model.position(p, th) == pytest.approx(d.site_xpos[m.site(p).id][[0, 2]], abs=1e-12)
+
+
+def _variant(flat, tmp_path, edit):
+    """The shipped body changed by edit(spec), compiled as a scenario's body."""
+    from cpg_mujoco.body import build_model
+
+    spec = mujoco.MjSpec.from_file(str(flat.resolve(flat["body.model"])))
+    edit(spec)
+    path = tmp_path / "variant.xml"
+    path.write_text(spec.to_xml())
+    return build_model(flat.with_overrides({"body.model": str(path)}))
+
+
+def _asymmetric(spec):
+    """Left leg longer and heavier than the right, offsets off the segment axes."""
+    b = spec.body
+    b("thigh_l").pos = [0.03, 0.09, -0.07]  # left hip forward of and below the right one
+    b("thigh_l").ipos = [0.01, 0.0, -0.19]
+    b("thigh_l").mass = 12.0
+    b("shank_l").pos = [0.0, 0.0, -0.46]  # longer left thigh
+    b("shank_l").ipos = [-0.01, 0.0, -0.2]
+    b("foot_l").ipos = [0.07, 0.0, -0.04]
+    b("foot_l").mass = 1.3
+    b("hat").pos = [0.02, 0.0, 0.09]
+    b("hat").ipos = [0.03, 0.0, 0.25]  # HAT COM forward of the lumbar joint
+    b("pelvis").ipos = [0.01, 0.0, -0.01]  # pelvis COM off its frame's origin
+
+
+def test_an_asymmetric_model_matches_the_analytic_model(flat, tmp_path):
+    """from_model reads each leg and the x and z of every offset: exact for any planar body with
+    this project's names, not only for a symmetric one with its offsets on the segment axes."""
+    body = _variant(flat, tmp_path, _asymmetric)
+    err = compare.random_state_check(body, 50, seed=4)["max_relative_error"]
+    assert err["mass_matrix"] < 1e-9 and err["bias"] < 1e-9 and err["qacc"] < 1e-9, err
+
+
+def test_a_model_eq1_cannot_describe_is_refused(flat, tmp_path):
+    def rotate(spec):
+        spec.body("shank_l").quat = [math.cos(0.05), 0.0, math.sin(0.05), 0.0]
+
+    with pytest.raises(ValueError, match="body shank_l is rotated"):
+        analytic.BodyGeometry.from_model(_variant(flat, tmp_path, rotate).model)

@@ -20,6 +20,9 @@ and with T = 1/2 sum_b (m_b |p_b'|^2 + I_b th_b'^2), V = g sum_b m_b y_b:
 `appendix_mass_matrix` and `appendix_lambda` transcribe the paper's appendix (with its typos
 corrected, or with named typos put back) for the paper's own body convention (pelvis, thigh and
 shank COMs at mid-segment); tests hold them against the derivation.
+
+(Over 300 lines on purpose: the derivation, its reading of a compiled model and the appendix's
+transcription share one set of symbols and are checked against each other.)
 """
 
 from __future__ import annotations
@@ -30,13 +33,15 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .body import Body
+from .body import Body, foot_flat_angle
 
 G = 9.81
 # theta indices: 0 x2, 1 y2, 2..9 th1..th8 (HAT, pelvis, R thigh, L thigh, R shank, L shank,
 # R foot, L foot)
 X2, Y2 = 0, 1
 TH = {k: k + 1 for k in range(1, 9)}  # th_k -> theta index
+SEGMENT_ANGLE = {"hat": TH[1], "pelvis": TH[2], "thigh_r": TH[3], "thigh_l": TH[4],
+                 "shank_r": TH[5], "shank_l": TH[6], "foot_r": TH[7], "foot_l": TH[8]}
 
 
 @dataclass(frozen=True)
@@ -61,7 +66,11 @@ class SegmentInertia:
 
 @dataclass(frozen=True)
 class BodyGeometry(SegmentInertia):
-    """Planar segment parameters of eq. 1, read off a compiled model."""
+    """Planar segment parameters of eq. 1.
+
+    The scalar fields are the paper's form: both legs alike, every offset along its segment's
+    axis. ``exact`` (set by `from_model`) holds what a compiled model really has, segment by
+    segment and side by side, with the x and z of every offset; `Model` uses it when present."""
 
     a_p: float  # pelvis COM -> lumbar joint (up)
     b_p: float  # pelvis COM -> hip joints (down)
@@ -74,17 +83,52 @@ class BodyGeometry(SegmentInertia):
     alpha0: float  # angle of ankle->foot COM below the horizontal, foot flat
     heel: tuple[float, float]  # (r, delta): heel = ankle + r d(th_foot + delta)
     toe: tuple[float, float]
+    exact: "tuple[dict, dict] | None" = None  # (segment -> (mass, I), link -> (r, delta))
+
+    def segments(self) -> dict:
+        """Each segment's (mass, sagittal moment of inertia about its COM)."""
+        if self.exact is not None:
+            return self.exact[0]
+        mi = {"hat": (self.m_h, self.I_h), "pelvis": (self.m_p, self.I_p)}
+        for s in "rl":
+            mi |= {f"thigh_{s}": (self.m_t, self.I_t), f"shank_{s}": (self.m_s, self.I_s),
+                   f"foot_{s}": (self.m_f, self.I_f)}
+        return mi
+
+    def links(self) -> dict:
+        """Each link of `LINKS` as (r, delta): the link is r d(th + delta), th its segment's angle."""
+        if self.exact is not None:
+            return self.exact[1]
+        out = {"pelvis_com": (0.0, 0.0), "lumbar": (-self.a_p, 0.0), "hat_com": (-self.l_h2, 0.0)}
+        for s in "rl":
+            out |= {f"hip_{s}": (self.b_p, 0.0), f"thigh_com_{s}": (self.c_t, 0.0),
+                    f"knee_{s}": (self.L_t, 0.0), f"shank_com_{s}": (self.c_s, 0.0),
+                    f"ankle_{s}": (self.L_s, 0.0), f"foot_com_{s}": (self.l_f1, 0.0),
+                    f"heel_{s}": self.heel, f"toe_{s}": self.toe}
+        return out
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> "BodyGeometry":
+        """The geometry of a compiled model: ``exact`` for any planar body with this project's
+        names, left and right read separately; the scalar fields from the right leg."""
+        _check_planar(model)
         b = lambda n: model.body(n)  # noqa: E731
+        alpha0 = foot_flat_angle(model)  # the feet's th offset, as coordinate_map has it
+        where = {"pelvis_com": ("pelvis", b("pelvis").ipos), "lumbar": ("pelvis", b("hat").pos),
+                 "hat_com": ("hat", b("hat").ipos)}
+        for s in "rl":
+            where |= {f"hip_{s}": ("pelvis", b(f"thigh_{s}").pos),
+                      f"thigh_com_{s}": (f"thigh_{s}", b(f"thigh_{s}").ipos),
+                      f"knee_{s}": (f"thigh_{s}", b(f"shank_{s}").pos),
+                      f"shank_com_{s}": (f"shank_{s}", b(f"shank_{s}").ipos),
+                      f"ankle_{s}": (f"shank_{s}", b(f"foot_{s}").pos),
+                      f"foot_com_{s}": (f"foot_{s}", b(f"foot_{s}").ipos),
+                      f"heel_{s}": (f"foot_{s}", model.site(f"heel_{s}").pos),
+                      f"toe_{s}": (f"foot_{s}", model.site(f"toe_{s}").pos)}
+        links = {k: _link(p, alpha0 if seg.startswith("foot") else math.pi / 2)
+                 for k, (seg, p) in where.items()}
+        segments = {n: (float(b(n).mass[0]), _sagittal_inertia(model, n)) for n in SEGMENT_ANGLE}
         com = b("foot_r").ipos
-        alpha0 = math.atan2(-com[2], com[0])
-
-        def point(site):
-            p = model.site(site).pos
-            return (math.hypot(p[0], p[2]), math.atan2(-p[2], p[0]) - alpha0)
-
         return cls(
             m_h=b("hat").mass[0], m_p=b("pelvis").mass[0], m_t=b("thigh_r").mass[0],
             m_s=b("shank_r").mass[0], m_f=b("foot_r").mass[0],
@@ -94,27 +138,66 @@ class BodyGeometry(SegmentInertia):
             c_t=-b("thigh_r").ipos[2], L_t=-b("shank_r").pos[2],
             c_s=-b("shank_r").ipos[2], L_s=-b("foot_r").pos[2],
             l_f1=math.hypot(com[0], com[2]), alpha0=alpha0,
-            heel=point("heel_r"), toe=point("toe_r"),
+            heel=links["heel_r"], toe=links["toe_r"], exact=(segments, links),
         )
+
+
+def _link(p, c: float) -> tuple[float, float]:
+    """(r, delta) of an offset (x, z) in the frame of a segment whose angle is th = pitch + c:
+    the offset in the world is (x cos phi + z sin phi, -x sin phi + z cos phi) = r d(th + delta)."""
+    r = math.hypot(p[0], p[2])
+    return (r, math.atan2(-p[0], -p[2]) + math.pi / 2 - c) if r > 0 else (0.0, 0.0)
+
+
+def _sagittal_inertia(model: mujoco.MjModel, name: str) -> float:
+    """I_yy about the COM in the body frame (the principal inertia rotated by the body's iquat)."""
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, model.body(name).iquat)
+    R = R.reshape(3, 3)
+    return float((R @ np.diag(model.body(name).inertia) @ R.T)[1, 1])
+
+
+AXES = {"rootx": (1, 0, 0), "rootz": (0, 0, 1), "rooty": (0, 1, 0), "lumbar": (0, 1, 0),
+        "hip_r": (0, -1, 0), "hip_l": (0, -1, 0), "knee_r": (0, 1, 0), "knee_l": (0, 1, 0),
+        "ankle_r": (0, -1, 0), "ankle_l": (0, -1, 0)}  # the signs of cpg_mujoco.body's angles
+
+
+def _check_planar(model: mujoco.MjModel) -> None:
+    """Refuse a model eq. 1 cannot describe as it reads it, rather than describe it wrongly."""
+    for n in SEGMENT_ANGLE:
+        if not np.allclose(model.body(n).quat, (1, 0, 0, 0), atol=1e-12):
+            raise ValueError(f"analytic: body {n} is rotated in its parent's frame (quat "
+                             f"{model.body(n).quat.tolist()}); allowed: frames aligned with the pelvis")
+    for n, axis in AXES.items():
+        j = model.joint(n)
+        if not np.allclose(j.axis, axis, atol=1e-12) or np.any(j.pos != 0):
+            raise ValueError(f"analytic: joint {n} has axis {j.axis.tolist()} at {j.pos.tolist()}; "
+                             f"allowed: axis {list(axis)} at its body's origin")
+
+
+# The links of every point of eq. 1 (segment COMs, heel, toe), from the pelvis origin (x2, y2),
+# and the segment whose angle each link turns with.
+LINK_SEGMENT = {"pelvis_com": "pelvis", "lumbar": "pelvis", "hat_com": "hat"}
+CHAINS = {"pelvis": ("pelvis_com",), "hat": ("lumbar", "hat_com")}
+for _s in "rl":
+    LINK_SEGMENT |= {f"hip_{_s}": "pelvis", f"thigh_com_{_s}": f"thigh_{_s}",
+                     f"knee_{_s}": f"thigh_{_s}", f"shank_com_{_s}": f"shank_{_s}",
+                     f"ankle_{_s}": f"shank_{_s}", f"foot_com_{_s}": f"foot_{_s}",
+                     f"heel_{_s}": f"foot_{_s}", f"toe_{_s}": f"foot_{_s}"}
+    _ankle = (f"hip_{_s}", f"knee_{_s}", f"ankle_{_s}")
+    CHAINS |= {f"thigh_{_s}": (f"hip_{_s}", f"thigh_com_{_s}"),
+               f"shank_{_s}": (f"hip_{_s}", f"knee_{_s}", f"shank_com_{_s}"),
+               f"foot_{_s}": _ankle + (f"foot_com_{_s}",), f"heel_{_s}": _ankle + (f"heel_{_s}",),
+               f"toe_{_s}": _ankle + (f"toe_{_s}",)}
 
 
 def _chains(g: BodyGeometry) -> dict:
     """Each point as its list of (theta index, L, delta)."""
-    hip = [(TH[2], g.b_p, 0.0)]
-    out = {"pelvis": [], "hat": [(TH[2], -g.a_p, 0.0), (TH[1], -g.l_h2, 0.0)]}
-    for side, (t, s, f) in (("r", (3, 5, 7)), ("l", (4, 6, 8))):
-        knee = hip + [(TH[t], g.L_t, 0.0)]
-        ankle = knee + [(TH[s], g.L_s, 0.0)]
-        out[f"thigh_{side}"] = hip + [(TH[t], g.c_t, 0.0)]
-        out[f"shank_{side}"] = knee + [(TH[s], g.c_s, 0.0)]
-        out[f"foot_{side}"] = ankle + [(TH[f], g.l_f1, 0.0)]
-        out[f"heel_{side}"] = ankle + [(TH[f], g.heel[0], g.heel[1])]
-        out[f"toe_{side}"] = ankle + [(TH[f], g.toe[0], g.toe[1])]
-    return out
+    links = g.links()
+    return {point: [(SEGMENT_ANGLE[LINK_SEGMENT[k]], *links[k]) for k in chain if links[k][0] != 0]
+            for point, chain in CHAINS.items()}
 
 
-SEGMENT_ANGLE = {"hat": TH[1], "pelvis": TH[2], "thigh_r": TH[3], "thigh_l": TH[4],
-                 "shank_r": TH[5], "shank_l": TH[6], "foot_r": TH[7], "foot_l": TH[8]}
 POINTS = ("heel_r", "heel_l", "toe_r", "toe_l")
 
 
@@ -124,11 +207,9 @@ class Model:
     def __init__(self, geometry: BodyGeometry):
         self.g = geometry
         self.chains = _chains(geometry)
-        gm = geometry
-        self.mass = {"hat": gm.m_h, "pelvis": gm.m_p, "thigh_r": gm.m_t, "thigh_l": gm.m_t,
-                     "shank_r": gm.m_s, "shank_l": gm.m_s, "foot_r": gm.m_f, "foot_l": gm.m_f}
-        self.inertia = {"hat": gm.I_h, "pelvis": gm.I_p, "thigh_r": gm.I_t, "thigh_l": gm.I_t,
-                        "shank_r": gm.I_s, "shank_l": gm.I_s, "foot_r": gm.I_f, "foot_l": gm.I_f}
+        segments = geometry.segments()
+        self.mass = {b: segments[b][0] for b in SEGMENT_ANGLE}
+        self.inertia = {b: segments[b][1] for b in SEGMENT_ANGLE}
 
     # --- kinematics of a point ------------------------------------------------------------------
     def position(self, name: str, theta) -> np.ndarray:

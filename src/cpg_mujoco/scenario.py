@@ -5,6 +5,9 @@ Every key is required (no model number lives in code), except the numerical safe
 existed still load; a scenario may name a ``base`` scenario
 whose values it overrides key by key, which is how two scenarios are kept identical in every value
 but one. scenarios/README.md documents each key; `SCHEMA` below is the machine-checked form.
+
+(Over 300 lines because the schema, its checks and the base chain are one contract; a third of
+the file is `SCHEMA` itself.)
 """
 
 from __future__ import annotations
