@@ -66,7 +66,7 @@ def work(tmp_path_factory):
 
 T, U = "{T}", "{U}"  # placeholders for the work folder and the unwritable path
 CASES = [  # (case, argv, message regex); every case exits 2
-    # the cases
+    # unreadable or malformed files
     ("scenario not UTF-8", ["run", f"{T}/latin1.toml", "--out", f"{T}/o"], r"not UTF-8"),
     ("body.model not XML", ["run", f"{T}/model_not_xml.toml", "--out", f"{T}/o"],
      r"body\.model: .*not_xml\.xml is not a usable MJCF model"),

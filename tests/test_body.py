@@ -66,7 +66,7 @@ def test_mass_matrix_symmetric_positive_definite(body):
 
 
 def test_absolute_angles_match_the_geometry(body):
-    """th1..th8 from qpos equal the directions of the segments in the world (MODEL.md 2)."""
+    """th1..th8 from qpos equal the directions of the segments in the world (docs/model.md, Coordinates and signs)."""
     m = body.model
     rng = np.random.default_rng(1)
     pos = lambda d, n: d.xpos[m.body(n).id][[0, 2]]  # noqa: E731

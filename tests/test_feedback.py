@@ -57,7 +57,7 @@ def test_step_length_term_only_in_g3_g6():
 
 
 def test_trailing_extended_hip_excites_its_flexor():
-    # right foot behind (x_f2 > x_f1) and right thigh extended (th3 > pi/2): S3 > 0 (MODEL.md 4)
+    # right foot behind (x_f2 > x_f1) and right thigh extended (th3 > pi/2): S3 > 0 (docs/model.md, Flexor and extensor)
     th = [0.55 * math.pi, HALF_PI, HALF_PI + 0.2, HALF_PI, HALF_PI, HALF_PI, ALPHA0, ALPHA0]
     S = feedback(th=th, heel=(-0.3, 0.0), toe=(-0.05, 0.25))
     assert S[2] == pytest.approx(Q[3] * 0.3 + Q[4] * 0.2)
