@@ -5,6 +5,9 @@ Every key is required (no model number lives in code), except the numerical safe
 existed still load; a scenario may name a ``base`` scenario
 whose values it overrides key by key, which is how two scenarios are kept identical in every value
 but one. scenarios/README.md documents each key; `SCHEMA` below is the machine-checked form.
+
+(Over 300 lines because the schema, its checks and the base chain are one contract; a third of
+the file is `SCHEMA` itself.)
 """
 
 from __future__ import annotations
@@ -231,9 +234,12 @@ def _validate(data: dict, schema: dict, prefix: str = "") -> dict:
 
 
 def _merge(base: dict, over: dict) -> dict:
+    """``over`` merged onto ``base`` entry by entry at every depth: a partial table (``[stability]``
+    with one key, ``[initial.joints]`` with two joints) replaces only the entries it names; lists
+    (vectors, the weight matrix) are replaced whole."""
     out = copy.deepcopy(base)
     for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict) and k not in ("joints",):
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
             out[k] = _merge(out[k], v)
         else:
             out[k] = copy.deepcopy(v)
@@ -340,9 +346,25 @@ def _read_raw(path: Path, seen: tuple = ()) -> dict:
     return _merge(_read_raw(path.parent / base, seen + (path,)), raw)
 
 
+def locate(path: str | Path) -> Path:
+    """The scenario file ``path`` names: the file itself if it exists, else the shipped scenario of
+    that name (cpg_mujoco.resources: ``flat_walk``, ``identified/human_pair``)."""
+    from .resources import named_scenario, scenario_names
+
+    p = Path(path)
+    if p.exists():
+        return p
+    named = named_scenario(str(path))
+    if named is not None:
+        return named
+    raise ScenarioError(f"scenario file not found: {p.resolve()}, nor is {str(path)!r} the name of "
+                        f"a shipped scenario; names: {', '.join(scenario_names())}")
+
+
 def load(path: str | Path) -> Scenario:
-    """Read and validate a scenario file (following its ``base`` chain)."""
-    path = Path(path)
+    """Read and validate a scenario file (following its ``base`` chain); a path that does not
+    exist may name a shipped scenario instead (`locate`)."""
+    path = locate(path)
     try:
         return from_dict(_read_raw(path), path.resolve())
     except ScenarioError as exc:
