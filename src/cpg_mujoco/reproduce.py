@@ -29,8 +29,6 @@ from pathlib import Path
 from . import scenario as scenario_mod
 from ._proc import die_with
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-
 FULL = {"flat_duration": 60.0, "starts": 20, "sigmas": (0.01, 0.02, 0.05), "floquet_starts": 20,
         "taga_duration": 30.0, "compare_states": 1000, "stairs_duration": 30.0}
 QUICK = {"flat_duration": 20.0, "starts": 5, "sigmas": (0.01, 0.02), "floquet_starts": 6,
@@ -54,7 +52,7 @@ CLAIMS = [
 
 
 def _scenario(name: str) -> scenario_mod.Scenario:
-    return scenario_mod.load(SCENARIOS / f"{name}.toml")
+    return scenario_mod.load(name)  # a shipped scenario, by name (cpg_mujoco.resources)
 
 
 def _atomic_json(path: Path, data) -> None:
@@ -181,7 +179,8 @@ def claims(r: dict) -> list[dict]:
             got = ("not run" if sw is None else
                    f"fell at {sw['fall_time']:.2f} s after {sw['distance']:.2f} m" if sw["fell"]
                    else f"walked {sw['distance']:.1f} m in {sw['duration']:.0f} s")
-        rows.append({"claim": claim, "where": where, "measured": what, "band": band,
+        rows.append({"claim": claim, "where": where, "measured": what,
+                     "band": list(band) if band else None,
                      "result": got, "passed": bool(ok)})
     return rows
 

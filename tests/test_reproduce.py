@@ -1,0 +1,29 @@
+"""cpg-walk reproduce: every stage runs, the report carries the claim table, a rerun resumes."""
+
+import json
+
+from cpg_mujoco import reproduce
+
+TINY = {"flat_duration": 3.0, "starts": 2, "sigmas": (0.01,), "floquet_starts": 2,
+        "taga_duration": 0.5, "compare_states": 5, "stairs_duration": 1.0}
+
+
+def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
+    logs = []
+    r = reproduce.reproduce(tmp_path, config=TINY, workers=1, log=logs.append)
+    assert [c["claim"] for c in r["claims"]] == [c[0] for c in reproduce.CLAIMS]
+    # the flat walk with the controller does not fall in 3 s: that claim passes, and the
+    # one that needs a fall after 3-15 m cannot (3 s of walking is about 3.4 m, and it walks)
+    assert r["claims"][1]["passed"] and not r["flat_with"]["fell"]
+    md = (tmp_path / "report.md").read_text()
+    assert md.count("| PASS |") + md.count("| FAIL |") >= len(reproduce.CLAIMS)
+    html = (tmp_path / "report.html").read_text()
+    assert "<table>" in html and "data:image/png;base64," in html
+    for f in ("fig3_4_flat.png", "fig5_6_stairs.png", "starts.json", "limit_cycle.json",
+              "taga_ground.json", "reproduction.json", "flat_with/metrics.json"):
+        assert (tmp_path / f).exists(), f
+    assert json.loads((tmp_path / "reproduction.json").read_text())["claims"] == r["claims"]
+    logs.clear()
+    reproduce.reproduce(tmp_path, config=TINY, workers=1, log=logs.append)
+    kept = [m for m in logs if "done before" in m]
+    assert len(kept) == 7, logs  # 4 bundles and 3 JSON stages (the Taga-ground bundle is inside its stage)
