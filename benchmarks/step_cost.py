@@ -23,7 +23,8 @@ import numpy as np
 from numba import njit
 
 from cpg_mujoco import scenario
-from cpg_mujoco.simulation import RUNNING, Simulation, _mj_step1, _mj_step2
+from cpg_mujoco.loop import RUNNING, Simulation
+from cpg_mujoco.loop.mujoco_api import mj_step1, mj_step2
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -32,8 +33,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def bare_steps(n_steps, m_addr, d_addr):
     for i in range(m_addr.shape[0]):
         for _ in range(n_steps):
-            _mj_step1(m_addr[i], d_addr[i])
-            _mj_step2(m_addr[i], d_addr[i])
+            mj_step1(m_addr[i], d_addr[i])
+            mj_step2(m_addr[i], d_addr[i])
 
 
 @njit(cache=True)
@@ -41,10 +42,10 @@ def replay_steps(n_steps, m_addr, d_addr, ctrl_l, torque):
     for i in range(m_addr.shape[0]):
         ctrl = ctrl_l[i]
         for k in range(n_steps):
-            _mj_step1(m_addr[i], d_addr[i])
+            mj_step1(m_addr[i], d_addr[i])
             for j in range(7):
                 ctrl[j] = torque[i, k, j]
-            _mj_step2(m_addr[i], d_addr[i])
+            mj_step2(m_addr[i], d_addr[i])
 
 
 def measure(sc, n: int, steps: int, repeats: int) -> tuple[float, float, float, float]:

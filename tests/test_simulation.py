@@ -43,7 +43,7 @@ def test_record_matches_the_loop_state(flat):
     every = sim.record_every
     assert np.allclose(np.diff(tr["time"]), every * sim.dt)
     # the applied torque is the muscle torque within its limit plus the passive torque
-    lim = sim.params.joint[0, 5]
+    lim = sim.params.torques.limit[0]
     muscle = np.clip(tr["torque_active"] + tr["torque_stability"], -lim, lim)
     assert tr["torque_applied"] == pytest.approx(muscle + tr["torque_passive"])
     assert np.isfinite(tr["torque_applied"]).all()
@@ -53,7 +53,7 @@ def test_record_matches_the_loop_state(flat):
 def test_active_torque_is_gain_times_pair_difference(flat):
     sim = _run(flat, 0.1)
     tr = sim.trajectory()
-    gains = sim.params.joint[0, 0]
+    gains = sim.params.torques.gain[0]
     y = tr["y"]
     assert tr["torque_active"] == pytest.approx(gains * (y[:, 0::2] - y[:, 1::2]))
 

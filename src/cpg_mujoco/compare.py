@@ -17,10 +17,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from . import analytic, simulation
+from . import analytic
 from .analysis import gait_metrics
+from .loop import Simulation, controller_step
+from .loop.sensing import Io, signals
 from .scenario import Scenario
-from .simulation import RUNNING, Simulation
 
 
 def _rel(a, b):
@@ -65,7 +66,7 @@ def comparison_scenario(sc: Scenario) -> Scenario:
 
 
 class AnalyticRun:
-    """The analytic model stepped with the compiled controller of cpg_mujoco.simulation."""
+    """The analytic model stepped with the compiled controller of cpg_mujoco.loop."""
 
     def __init__(self, sc: Scenario, integrator: str = "rk4"):
         if integrator not in ("rk4", "euler"):
@@ -138,22 +139,17 @@ class AnalyticRun:
             self.theta = th + dt * self.dtheta
 
     def run(self, duration: float):
+        """Step the analytic model with the loop's controller_step (the compiled loop's order)."""
         sim = self.sim
         R = sim.allocate_recording(duration)
-        P, S, Rt = sim.params.as_tuple(), sim.state.as_tuple(), R.as_tuple()
-        Sfb = np.empty(14)
+        X = signals()
         for _ in range(int(round(duration / sim.dt))):
             q = self.Ainv @ (self.theta - self.c)
             qd = self.Ainv @ self.dtheta
             self._sense(self.theta, self.dtheta)
-            st, which = simulation._control(0, q, qd, self.sens, self.ctrl, self.xfrc, sim._jq,
-                                            sim._jd, sim._sadr, sim._foot_rows, P, S, Sfb)
-            if sim.state.step[0] % sim.record_every == 0:
-                simulation._record(0, q, qd, self.sens, sim._sadr, S, Rt)
-            if st != RUNNING:
-                sim.state.status[0], sim.state.fall_step[0] = st, sim.state.step[0]
+            io = Io(q, qd, self.sens, self.ctrl, self.xfrc)
+            if not controller_step(0, io, sim.layout, sim.params, sim.state, X, R, True, sim.dt):
                 break
-            simulation._update(0, Sfb, self.sens[sim._sadr[simulation._COG_VEL]], P, S, sim.dt)
             self.step(sim.dt)
         return sim.trajectory(), sim.outcome()
 

@@ -4,8 +4,15 @@ Angles are the paper's absolute segment angles th1..th8 (index 0..7 here: HAT, p
 R/L shank, R/L foot; see cpg_mujoco.body.absolute_angles). x_f1, x_f2 are the right and left heel
 x-coordinates, x_f3, x_f4 the right and left toe. Each pair receives +S on its flexor (odd neuron)
 and -S on its extensor, so S_{2k} = -S_{2k-1}.
+
+As a block of the step loop (docs/controller_blocks.md): parameters [feedback], no state; `sense`
+is its step.
 """
 
+import math
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
 
 from .gait_state import global_state
@@ -32,3 +39,32 @@ def sensory_input(th, dth, heel_x, toe_x, right_on, left_on, q, trunk_reference,
         S[k] = s
         S[k + 1] = -s
         k += 2
+
+
+NAME = "feedback"
+
+
+class PARAMS(NamedTuple):
+    q: np.ndarray  # (9) gains q1..q9
+    trunk_reference: np.ndarray  # rad, th1's reference
+    foot_flat_angle: np.ndarray  # rad, alpha0 of the feet's absolute angles th7, th8
+
+
+STATE = ()
+
+
+def pack(sc, body) -> PARAMS:
+    fb = sc["feedback"]
+    return PARAMS(np.array([fb[f"q{i}"] for i in range(1, 10)], float),
+                  fb["trunk_reference"] * math.pi, fb["foot_flat_angle"])
+
+
+def initial(sc) -> dict:
+    return {}
+
+
+@njit(cache=True)
+def sense(i, P, S, X):
+    """S1..S14 of simulation i into X.feedback."""
+    sensory_input(X.th, X.dth, X.heel_x, X.toe_x, X.on[0], X.on[1], P.q[i],
+                  P.trunk_reference[i], P.foot_flat_angle[i], X.feedback)

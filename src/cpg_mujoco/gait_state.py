@@ -6,8 +6,14 @@
 
 States are returned as an index 0..5 for s_g1..s_g6, and -1 when neither foot is on the ground
 (flight: none of the six states holds, so eq. 4 produces no torque).
+
+As a block of the step loop (docs/controller_blocks.md): parameter ground.contact_threshold, state
+the latest global state; `sense` is its step.
 """
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
 
 FLIGHT = -1
@@ -31,3 +37,36 @@ def global_state(right_on, left_on, right_ahead):
     if left_on:
         return 4 if not right_ahead else 5
     return FLIGHT
+
+
+NAME = "gait"
+
+
+class PARAMS(NamedTuple):
+    contact_threshold: np.ndarray  # N: a foot is on the ground above this vertical force
+
+
+STATE = ("gstate",)  # int, the latest global state
+
+
+def pack(sc, body) -> PARAMS:
+    return PARAMS(sc["ground.contact_threshold"])
+
+
+def initial(sc) -> dict:
+    return dict(gstate=np.int64(FLIGHT))
+
+
+@njit(cache=True)
+def sense(i, P, S, X):
+    """Foot contact and the global state of simulation i from its ground forces S.grf (heel + toe
+    vertical force) and heel order: X.on = (right on, left on, state), S.gstate."""
+    grf = S.grf
+    thr = P.contact_threshold[i]
+    right_on = 1 if grf[i, 0, 1] + grf[i, 2, 1] > thr else 0
+    left_on = 1 if grf[i, 1, 1] + grf[i, 3, 1] > thr else 0
+    g = global_state(right_on, left_on, 1 if X.heel_x[0] - X.heel_x[1] > 0.0 else 0)
+    S.gstate[i] = g
+    X.on[0] = right_on
+    X.on[1] = left_on
+    X.on[2] = g

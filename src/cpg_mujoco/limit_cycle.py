@@ -99,7 +99,7 @@ class _Cloner:
         d.qpos[1:] = x[:nq1]
         d.qvel[:] = x[nq1:nq1 + m.nv]
         k = nq1 + m.nv
-        for name, val in state0.__dict__.items():
+        for name, val in state0._asdict().items():
             getattr(sim.state, name)[i] = val[0]
         sim.state.u[i] = x[k:k + 14]
         sim.state.v[i] = x[k + 14:k + 28]

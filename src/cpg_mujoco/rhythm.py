@@ -7,11 +7,15 @@ Pair order (docs/model.md, Flexor and extensor): trunk (neurons 1-2), right hip 
 (7-8), left knee (9-10), right ankle (11-12), left ankle (13-14). In each pair the odd neuron is
 the flexor and the even one the extensor (docs/model.md derives every feedback sign from this).
 The state is integrated by forward Euler with the physics time step, in step with MuJoCo.
+
+As a block of the step loop (docs/controller_blocks.md): parameters [neurons], state u, v and the
+tonic-input offset a dm_control action sets; `update` is its step.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -161,3 +165,38 @@ def scenario_behaviour(scenario) -> dict:
     return isolated_behaviour(nr["weights"], per_neuron(nr["tau"]), per_neuron(nr["tau_prime"]),
                               np.full(14, nr["beta"]), np.full(14, nr["u0"]), nr["initial_u"],
                               nr["initial_v"], dt=scenario["simulation.timestep"])
+
+
+# --- the rhythm generator as a block of the step loop -------------------------------------------
+
+NAME = "rhythm"
+
+
+class PARAMS(NamedTuple):
+    weights: np.ndarray  # (14, 14) w_ij
+    tau: np.ndarray  # (14) s
+    tau_prime: np.ndarray  # (14) s
+    beta: np.ndarray  # (14)
+    u0: np.ndarray  # (14) tonic input
+
+
+STATE = ("u", "v", "u0_offset")  # (14) membrane states, (14) self-inhibition, () added to u0
+
+
+def pack(sc, body) -> PARAMS:
+    nr = sc["neurons"]
+    return PARAMS(np.array(nr["weights"], float), per_neuron(nr["tau"]),
+                  per_neuron(nr["tau_prime"]), np.full(14, nr["beta"]), np.full(14, nr["u0"]))
+
+
+def initial(sc) -> dict:
+    return dict(u=np.array(sc["neurons.initial_u"], float),
+                v=np.array(sc["neurons.initial_v"], float), u0_offset=np.float64(0.0))
+
+
+@njit(cache=True)
+def update(i, P, S, X, dt):
+    """One Euler step of eq. 2 for simulation i with the feedback X.feedback (S1..S14)."""
+    tonic = P.u0[i] + S.u0_offset[i]
+    euler_step(S.u[i], S.v[i], X.feedback, P.weights[i], P.tau[i], P.tau_prime[i], P.beta[i],
+               tonic, dt)

@@ -14,11 +14,20 @@ v_p, the predicted mean COG velocity, is left open by the paper. Two named strat
 - "extrapolate": the mean COG velocity over the last `window` seconds (about a stride), extrapolated
   linearly `horizon` seconds ahead from its change since the previous control instant;
 - "forward_model": an internal model, a copy of the MuJoCo state and controller simulated `horizon`
-  seconds ahead; v_p is the mean COG velocity over that prediction (cpg_mujoco.simulation).
+  seconds ahead; v_p is the mean COG velocity over that prediction (`predict`).
 The control instants n are `update_interval` apart.
+
+As a block of the step loop (docs/controller_blocks.md, the worked example): parameters
+[stability], state tau_s and the predictor's; `brake` and `update` are its step, and the batch
+calls `forward_update` at the control instants of the "forward_model" prediction.
 """
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
+
+from .torques import STABILITY
 
 EXTRAPOLATE = 0
 FORWARD_MODEL = 1
@@ -54,3 +63,110 @@ def adapt(tau_s, v_p, v_upper, v_lower, k_p, tau_s_max):
 def extrapolate(mean_now, mean_before, interval, horizon):
     """v_p of the "extrapolate" strategy: linear extrapolation of the window mean."""
     return mean_now + horizon * (mean_now - mean_before) / interval
+
+
+# --- the stability controller as a block of the step loop ---------------------------------------
+
+NAME = "stability"
+ANKLE_R, ANKLE_L = 5, 6  # joint (pair) order
+
+
+class PARAMS(NamedTuple):
+    enabled: np.ndarray  # 1.0 on, 0.0 off
+    tau_s_max: np.ndarray  # N m
+    k_p: np.ndarray  # N m per m/s
+    v_upper: np.ndarray  # m/s
+    v_lower: np.ndarray  # m/s
+    horizon: np.ndarray  # s
+    update: np.ndarray  # int, physics steps between control instants
+    window: np.ndarray  # int, physics steps of the "extrapolate" window
+    prediction: np.ndarray  # int, EXTRAPOLATE / FORWARD_MODEL
+    V: np.ndarray  # (6) m/s, set velocity of each global state
+    INTS = ("update", "window", "prediction")
+
+
+STATE = ("tau_s", "ring", "ring_info", "mean_prev", "v_p", "cog_sum")
+# tau_s: braking magnitude (eq. 4-5); ring: (window) recent COG velocities; ring_info: running
+# sum, count, head of the ring; mean_prev: window mean at the previous control instant; v_p: the
+# latest prediction; cog_sum: running sum of x_cg' (the forward model reads it).
+
+
+def pack(sc, body) -> PARAMS:
+    st, dt = sc["stability"], sc["simulation.timestep"]
+    return PARAMS(float(st["enabled"]), st["tau_s_max"], st["k_p"], st["v_upper"], st["v_lower"],
+                  st["horizon"], max(1, round(st["update_interval"] / dt)),
+                  max(1, round(st["window"] / dt)), PREDICTIONS[st["prediction"]], st["V"])
+
+
+def initial(sc) -> dict:
+    window = max(1, round(sc["stability.window"] / sc["simulation.timestep"]))
+    return dict(tau_s=np.float64(sc["stability.tau_s_initial"]), ring=np.zeros(window),
+                ring_info=np.zeros(3), mean_prev=np.float64(np.nan), v_p=np.float64(np.nan),
+                cog_sum=np.float64(0.0))
+
+
+@njit(cache=True)
+def brake(i, P, S, X):
+    """Eq. 4 for simulation i into the STABILITY row of S.torque (plantarflexion: negative)."""
+    X.brake[0] = 0.0
+    X.brake[1] = 0.0
+    if P.enabled[i] > 0.0:
+        braking_torque(S.tau_s[i], X.on[2], X.cog_v[0], P.V[i], X.on[0], X.on[1], X.brake)
+    row = S.torque[i, STABILITY]
+    for j in range(row.shape[0]):
+        row[j] = 0.0
+    row[ANKLE_R] = -X.brake[0]
+    row[ANKLE_L] = -X.brake[1]
+
+
+@njit(cache=True)
+def update(i, P, S, X, dt):
+    """After the step count of simulation i advanced: the window of COG velocities, and at a
+    control instant eq. 5 with the "extrapolate" prediction."""
+    cog_vx = X.cog_v[0]
+    ring, info = S.ring, S.ring_info
+    W = ring.shape[1]
+    wsteps = min(P.window[i], W)
+    head = int(info[i, 2])
+    if info[i, 1] >= wsteps:
+        info[i, 0] -= ring[i, (head - wsteps) % W]
+    else:
+        info[i, 1] += 1.0
+    ring[i, head % W] = cog_vx
+    info[i, 0] += cog_vx
+    info[i, 2] = (head + 1) % W
+    S.cog_sum[i] += cog_vx
+    update = P.update[i]
+    if P.enabled[i] > 0.0 and P.prediction[i] == EXTRAPOLATE and S.step[i] % update == 0:
+        mean = info[i, 0] / info[i, 1]
+        if S.mean_prev[i] != S.mean_prev[i]:  # first instant: no slope yet
+            S.mean_prev[i] = mean
+        S.v_p[i] = extrapolate(mean, S.mean_prev[i], update * dt, P.horizon[i])
+        S.tau_s[i] = adapt(S.tau_s[i], S.v_p[i], P.v_upper[i], P.v_lower[i], P.k_p[i],
+                           P.tau_s_max[i])
+        S.mean_prev[i] = mean
+
+
+def forward_members(P) -> list[int]:
+    """The simulations of a batch whose controller predicts with the forward model."""
+    return [i for i in range(len(P.enabled)) if P.enabled[i] > 0
+            and P.prediction[i] == FORWARD_MODEL]
+
+
+def predict(fork, horizon_steps: int) -> float:
+    """The "forward_model" v_p: `fork` (a one-simulation copy of the MuJoCo and controller state,
+    Simulation.fork) simulated horizon_steps ahead with tau_s held; the mean COG velocity."""
+    fork.params.stability.prediction[0] = FORWARD_MODEL  # no adaptation inside the prediction
+    before, start = fork.state.cog_sum[0], fork.state.step[0]
+    fork.advance(horizon_steps)
+    steps = max(1, fork.state.step[0] - start)
+    return float((fork.state.cog_sum[0] - before) / steps)
+
+
+def forward_update(sim, i: int) -> None:
+    """Eq. 5 for simulation i of a batch at a control instant, v_p by the forward model."""
+    p = sim.params.stability
+    vp = sim.predict_forward(i, max(1, int(round(p.horizon[i] / sim.dt))))
+    sim.state.v_p[i] = vp
+    sim.state.tau_s[i] = adapt(sim.state.tau_s[i], vp, p.v_upper[i], p.v_lower[i], p.k_p[i],
+                               p.tau_s_max[i])

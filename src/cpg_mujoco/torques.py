@@ -4,9 +4,19 @@ Joint order = pair order: lumbar, hip_r, hip_l, knee_r, knee_l, ankle_r, ankle_l
 torques are anatomical (positive = flexion: trunk forward, hip and knee flexion, ankle
 dorsiflexion), which is also the sign of MuJoCo's joint coordinates in models/biped_planar.xml.
 Joint damping is MuJoCo's own dof damping (integrated implicitly), set from the scenario.
+
+As a block of the step loop (docs/controller_blocks.md): parameters [torques] and [passive]; state
+the latest torques, rows ACTIVE, PASSIVE, STABILITY (written by the stability controller) and
+APPLIED, and the residual torque a dm_control action adds; `command` and then `apply` are its step.
 """
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
+
+from .rhythm import outputs
+from .scenario import per_joint
 
 
 @njit(cache=True)
@@ -29,3 +39,54 @@ def passive_torque(q, dq, lower, upper, stiffness, damping, out):
             out[j] = stiffness[j] * (upper[j] - q[j]) - damping[j] * dq[j]
         else:
             out[j] = 0.0
+
+
+NAME = "torques"
+ACTIVE, PASSIVE, STABILITY, APPLIED = range(4)  # rows of state.torque
+
+
+class PARAMS(NamedTuple):
+    gain: np.ndarray  # (7) N m per unit of pair output difference
+    lower: np.ndarray  # (7) rad, joint range
+    upper: np.ndarray  # (7) rad
+    stiffness: np.ndarray  # (7) N m/rad beyond the range
+    limit_damping: np.ndarray  # (7) N m s/rad beyond the range
+    limit: np.ndarray  # (7) N m, the muscles' torque limit
+
+
+STATE = ("torque", "extra_torque")  # (4, 7) latest torques (rows above); (7) residual torque
+
+
+def pack(sc, body) -> PARAMS:
+    return PARAMS(per_joint(sc["torques.gain"]), np.radians(per_joint(sc["passive.lower"])),
+                  np.radians(per_joint(sc["passive.upper"])), per_joint(sc["passive.stiffness"]),
+                  per_joint(sc["passive.limit_damping"]), per_joint(sc["torques.limit"]))
+
+
+def initial(sc) -> dict:
+    return dict(torque=np.zeros((4, 7)), extra_torque=np.zeros(7))
+
+
+@njit(cache=True)
+def command(i, io, L, P, S, X):
+    """Active torque from the current neuron outputs (into X.y) and passive limit torque."""
+    outputs(S.u[i], X.y)
+    for j in range(7):
+        X.q[j] = io.qpos[L.jq[j]]
+        X.dq[j] = io.qvel[L.jd[j]]
+    active_torque(X.y, P.gain[i], S.torque[i, ACTIVE])
+    passive_torque(X.q, X.dq, P.lower[i], P.upper[i], P.stiffness[i], P.limit_damping[i],
+                   S.torque[i, PASSIVE])
+
+
+@njit(cache=True)
+def apply(i, io, P, S):
+    """The joint torques into ctrl. Muscles saturate: active + stability + residual torque within
+    +-limit; the passive (tissue) torque adds outside the muscles' limit."""
+    torque, ctrl = S.torque, io.ctrl
+    for j in range(7):
+        lim = P.limit[i, j]
+        muscle = min(max(torque[i, ACTIVE, j] + torque[i, STABILITY, j] + S.extra_torque[i, j],
+                         -lim), lim)
+        ctrl[j] = muscle + torque[i, PASSIVE, j]
+        torque[i, APPLIED, j] = ctrl[j]

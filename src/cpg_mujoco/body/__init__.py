@@ -33,6 +33,9 @@ POINTS = ("heel_r", "heel_l", "toe_r", "toe_l")  # x_f1, x_f2, x_f3, x_f4
 FALL_SENSORS = ("touch_hat", "touch_head", "touch_pelvis", "touch_thigh_r", "touch_thigh_l",
                 "touch_shank_r", "touch_shank_l")
 SEGMENTS = ("hat", "pelvis", "thigh_r", "thigh_l", "shank_r", "shank_l", "foot_r", "foot_l")
+# Offsets into Body.sensor_addresses (the order below): pos_ and vel_ of the four POINTS, the feet's
+# COMs, the COG, its velocity, the touch sensors of the POINTS, then the FALL_SENSORS.
+SA_POS, SA_VEL, SA_FOOT_COM, SA_COG, SA_COG_VEL, SA_TOUCH, SA_FALL = 0, 4, 8, 10, 11, 12, 16
 
 
 @dataclass
@@ -48,7 +51,7 @@ class Body:
 
     @property
     def sensor_addresses(self) -> np.ndarray:
-        """Addresses in the fixed order the compiled loop reads them (see simulation.py)."""
+        """Addresses in the fixed order the compiled loop reads them (offsets SA_*)."""
         names = [f"pos_{p}" for p in POINTS] + [f"vel_{p}" for p in POINTS]
         names += ["com_foot_r", "com_foot_l", "cog", "cog_vel"]
         names += [f"touch_{p}" for p in POINTS] + list(FALL_SENSORS)

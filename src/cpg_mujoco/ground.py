@@ -1,0 +1,77 @@
+"""The ground as a block of the step loop (docs/controller_blocks.md): it packs [ground], keeps the
+spring anchors and the latest ground force at the four foot points, and `forces` senses them
+each step. The terrain and the force laws are cpg_mujoco.environment's."""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .body import SA_FOOT_COM, SA_POS, SA_TOUCH, SA_VEL
+from .environment import spring_damper_force, surface_height
+
+NAME = "ground"
+
+
+class PARAMS(NamedTuple):
+    spring: np.ndarray  # 1.0 for Taga's spring-damper ground, 0.0 for MuJoCo contact
+    stiffness: np.ndarray  # k_g, N/m
+    damping: np.ndarray  # b_g, N s/m
+    terrain: np.ndarray  # TERRAIN_FLAT / TERRAIN_STAIRS
+    rise: np.ndarray  # m
+    tread: np.ndarray  # m
+    count: np.ndarray  # steps (as a float)
+    start_x: np.ndarray  # m, the first riser
+
+
+STATE = ("anchor", "grf")  # (4, 2) spring anchors (x0, anchored); (4, 2) latest force (x, z) at
+#                            heel_r, heel_l, toe_r, toe_l
+
+
+def pack(sc, body) -> PARAMS:
+    gr = sc["ground"]
+    return PARAMS(float(gr["model"] == "spring_damper"), gr["stiffness"], gr["damping"],
+                  float(gr["terrain"] == "stairs"), gr["stairs"]["rise"], gr["stairs"]["tread"],
+                  float(gr["stairs"]["count"]), gr["stairs"]["start_x"])
+
+
+def initial(sc) -> dict:
+    return dict(anchor=np.zeros((4, 2)), grf=np.zeros((4, 2)))
+
+
+@njit(cache=True)
+def height(i, P, x):
+    """h(x) of simulation i's terrain."""
+    return surface_height(x, P.terrain[i], P.start_x[i], P.rise[i], P.tread[i], P.count[i])
+
+
+@njit(cache=True)
+def forces(i, io, L, P, S):
+    """Ground forces at the four points into S.grf; the spring-damper ground's into xfrc_applied
+    (at the foot COM, with the moment of the force at the point), MuJoCo contact's read from the
+    touch sensors (one step late, as MuJoCo's contact forces are)."""
+    sens, sadr, xfrc, foot_rows, grf = io.sens, L.sadr, io.xfrc, L.foot_rows, S.grf
+    spring = P.spring[i] > 0.0
+    if spring:
+        for r in foot_rows:
+            for c in range(6):
+                xfrc[r + c] = 0.0
+    for p in range(4):
+        a = sadr[SA_POS + p]
+        b = sadr[SA_VEL + p]
+        if spring:
+            h = height(i, P, sens[a])
+            fx, fz = spring_damper_force(sens[a], sens[a + 2], sens[b], sens[b + 2], h,
+                                         S.anchor[i, p], P.stiffness[i], P.damping[i])
+            side = p % 2  # 0 right, 1 left
+            c = sadr[SA_FOOT_COM + side]
+            row = foot_rows[side]
+            xfrc[row + 0] += fx
+            xfrc[row + 2] += fz
+            # torque about the foot COM of a force at the point: (r x F)_y = r_z F_x - r_x F_z
+            xfrc[row + 4] += (sens[a + 2] - sens[c + 2]) * fx - (sens[a] - sens[c]) * fz
+            grf[i, p, 0] = fx
+            grf[i, p, 1] = fz
+        else:
+            grf[i, p, 0] = 0.0
+            grf[i, p, 1] = sens[sadr[SA_TOUCH + p]]

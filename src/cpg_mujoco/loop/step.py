@@ -1,0 +1,90 @@
+"""The compiled step: the one place that orders sense -> blocks -> physics.
+
+Each physics step of each simulation:
+    mj_step1                      kinematics and sensors of the current state
+    sense                         th1..th8, heel/toe points, COG velocity        (loop.sensing)
+    ground.forces                 ground forces (Taga's spring-damper into xfrc_applied)
+    gait.sense                    foot contact and the global state (eq. 3)
+    torques.command               active (pair outputs x gains) + passive limit torques
+    stability.brake               braking torque (eq. 4)
+    torques.apply                 muscle saturation, ctrl
+    feedback.sense                S1..S14
+    checks.check                  falls and divergence
+    record                        every record_interval (loop.trajectory)
+    rhythm.update                 one Euler step of eq. 2 with the feedback
+    stability.update              the predictor's window, eq. 5 at control instants
+    mj_step2                      actuation, dynamics, integration
+
+`controller_step` is everything between mj_step1 and mj_step2, the one step function: `advance`
+steps MuJoCo with it, the analytic comparison (cpg_mujoco.compare) its own model. A block's
+kernels take (i, P.<block>, S, X[, ...]): simulation i of the batch, its parameters, the shared
+state and this step's signals (docs/controller_blocks.md).
+"""
+
+from numba import njit
+
+from .. import feedback, gait_state, ground, rhythm, stability, torques
+from . import checks
+from .mujoco_api import mj_step1, mj_step2
+from .sensing import Io, sense, signals
+from .trajectory import record
+
+RUNNING = checks.RUNNING
+
+
+@njit(cache=True)
+def control(i, io, L, P, S, X):
+    """Sense and command simulation i at its current state: ground forces, global state, joint
+    torques into ctrl, feedback into X.feedback. Returns (status, detail) of the checks."""
+    sense(io, L, P.feedback.foot_flat_angle[i], X)
+    ground.forces(i, io, L, P.ground, S)
+    gait_state.sense(i, P.gait, S, X)
+    torques.command(i, io, L, P.torques, S, X)
+    stability.brake(i, P.stability, S, X)
+    torques.apply(i, io, P.torques, S)
+    feedback.sense(i, P.feedback, S, X)
+    return checks.check(i, io, L, P, S, X)
+
+
+@njit(cache=True)
+def update(i, P, S, X, dt):
+    """Advance the controller state of simulation i by one step."""
+    rhythm.update(i, P.rhythm, S, X, dt)
+    S.step[i] += 1
+    stability.update(i, P.stability, S, X, dt)
+
+
+@njit(cache=True)
+def controller_step(i, io, L, P, S, X, R, record_on, dt):
+    """The controller's part of one physics step of simulation i, at the state mj_step1 (or the
+    caller's own model) has sensed: control, record (every R.every steps), then the state update.
+    Returns False, with the status set, if the simulation fell or diverged (it then stops here)."""
+    st, which = control(i, io, L, P, S, X)
+    if record_on and S.step[i] % R.every == 0:
+        record(i, io, L, S, R)
+    if st != RUNNING:
+        S.status[i] = st
+        S.detail[i] = which
+        S.fall_step[i] = S.step[i]
+        return False
+    update(i, P, S, X, dt)
+    return True
+
+
+@njit(cache=True)
+def advance(n_steps, m_addr, d_addr, views, L, P, S, R, record_on, dt):
+    """Advance every running simulation by n_steps physics steps (compiled; no Python per step).
+    views: typed Lists of each simulation's qpos, qvel, sensordata, ctrl, xfrc_applied (flat).
+
+    A simulation that falls or diverges stops where it is; its status says why and when."""
+    X = signals()
+    qpos_l, qvel_l, sens_l, ctrl_l, xfrc_l = views
+    for i in range(m_addr.shape[0]):
+        io = Io(qpos_l[i], qvel_l[i], sens_l[i], ctrl_l[i], xfrc_l[i])
+        for _ in range(n_steps):
+            if S.status[i] != RUNNING:
+                break
+            mj_step1(m_addr[i], d_addr[i])
+            if not controller_step(i, io, L, P, S, X, R, record_on, dt):
+                break
+            mj_step2(m_addr[i], d_addr[i])
