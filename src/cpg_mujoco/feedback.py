@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ._kernel import kernel
 from .gait_state import global_state
 
 
@@ -63,7 +64,7 @@ def initial(sc) -> dict:
     return {}
 
 
-@njit(cache=True)
+@kernel
 def sense(i, P, S, X):
     """S1..S14 of simulation i into X.feedback."""
     sensory_input(X.th, X.dth, X.heel_x, X.toe_x, X.on[0], X.on[1], P.q[i],

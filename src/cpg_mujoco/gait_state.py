@@ -16,6 +16,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ._kernel import kernel
+
+
 FLIGHT = -1
 NAMES = ("g1 double, R ahead", "g2 R single, R ahead", "g3 R single, L ahead",
          "g4 double, L ahead", "g5 L single, L ahead", "g6 L single, R ahead")
@@ -57,7 +60,7 @@ def initial(sc) -> dict:
     return dict(gstate=np.int64(FLIGHT))
 
 
-@njit(cache=True)
+@kernel
 def sense(i, P, S, X):
     """Foot contact and the global state of simulation i from its ground forces S.grf (heel + toe
     vertical force) and heel order: X.on = (right on, left on, state), S.gstate."""

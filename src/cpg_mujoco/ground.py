@@ -5,8 +5,8 @@ each step. The terrain and the force laws are cpg_mujoco.environment's."""
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from ._kernel import kernel
 from .body import SA_FOOT_COM, SA_POS, SA_TOUCH, SA_VEL
 from .environment import spring_damper_force, surface_height
 
@@ -39,13 +39,13 @@ def initial(sc) -> dict:
     return dict(anchor=np.zeros((4, 2)), grf=np.zeros((4, 2)))
 
 
-@njit(cache=True)
+@kernel
 def height(i, P, x):
     """h(x) of simulation i's terrain."""
     return surface_height(x, P.terrain[i], P.start_x[i], P.rise[i], P.tread[i], P.count[i])
 
 
-@njit(cache=True)
+@kernel
 def forces(i, io, L, P, S):
     """Ground forces at the four points into S.grf; the spring-damper ground's into xfrc_applied
     (at the foot COM, with the moment of the force at the point), MuJoCo contact's read from the

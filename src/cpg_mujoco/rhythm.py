@@ -20,6 +20,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ._kernel import kernel
+
+
 N_NEURONS = 14
 N_PAIRS = 7
 
@@ -39,8 +42,13 @@ def outputs(u, y):
 @njit(cache=True)
 def euler_step(u, v, S, w, tau, tau_prime, beta, u0, dt):
     """Advance (u, v) in place by one forward-Euler step of eq. 2 (arrays over the 14 neurons)."""
+    euler_step_into(u, v, S, w, tau, tau_prime, beta, u0, dt, np.empty(u.shape[0]))
+
+
+@njit(cache=True)
+def euler_step_into(u, v, S, w, tau, tau_prime, beta, u0, dt, du):
+    """euler_step with the scratch array du (n) given: no allocation (the compiled step loop)."""
     n = u.shape[0]
-    du = np.empty(n)
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -194,9 +202,10 @@ def initial(sc) -> dict:
                 v=np.array(sc["neurons.initial_v"], float), u0_offset=np.float64(0.0))
 
 
-@njit(cache=True)
+@kernel
 def update(i, P, S, X, dt):
     """One Euler step of eq. 2 for simulation i with the feedback X.feedback (S1..S14)."""
-    tonic = P.u0[i] + S.u0_offset[i]
-    euler_step(S.u[i], S.v[i], X.feedback, P.weights[i], P.tau[i], P.tau_prime[i], P.beta[i],
-               tonic, dt)
+    for k in range(X.tonic.shape[0]):
+        X.tonic[k] = P.u0[i, k] + S.u0_offset[i]
+    euler_step_into(S.u[i], S.v[i], X.feedback, P.weights[i], P.tau[i], P.tau_prime[i],
+                    P.beta[i], X.tonic, dt, X.du)

@@ -27,6 +27,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ._kernel import kernel
 from .torques import STABILITY
 
 EXTRAPOLATE = 0
@@ -105,7 +106,7 @@ def initial(sc) -> dict:
                 cog_sum=np.float64(0.0))
 
 
-@njit(cache=True)
+@kernel
 def brake(i, P, S, X):
     """Eq. 4 for simulation i into the STABILITY row of S.torque (plantarflexion: negative)."""
     X.brake[0] = 0.0
@@ -119,7 +120,7 @@ def brake(i, P, S, X):
     row[ANKLE_L] = -X.brake[1]
 
 
-@njit(cache=True)
+@kernel
 def update(i, P, S, X, dt):
     """After the step count of simulation i advanced: the window of COG velocities, and at a
     control instant eq. 5 with the "extrapolate" prediction."""

@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ._kernel import kernel
 from .rhythm import outputs
 from .scenario import per_joint
 
@@ -67,7 +68,7 @@ def initial(sc) -> dict:
     return dict(torque=np.zeros((4, 7)), extra_torque=np.zeros(7))
 
 
-@njit(cache=True)
+@kernel
 def command(i, io, L, P, S, X):
     """Active torque from the current neuron outputs (into X.y) and passive limit torque."""
     outputs(S.u[i], X.y)
@@ -79,7 +80,7 @@ def command(i, io, L, P, S, X):
                    S.torque[i, PASSIVE])
 
 
-@njit(cache=True)
+@kernel
 def apply(i, io, P, S):
     """The joint torques into ctrl. Muscles saturate: active + stability + residual torque within
     +-limit; the passive (tissue) torque adds outside the muscles' limit."""

@@ -10,8 +10,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from .._kernel import kernel
 from .. import ground
 from ..body import FALL_SENSORS, SA_FALL
 
@@ -56,7 +56,7 @@ def initial(sc) -> dict:
                 fall_step=np.int64(-1), diverged_value=np.float64(np.nan))
 
 
-@njit(cache=True)
+@kernel
 def check(i, io, L, P, S, X):
     """(status, detail) of simulation i at its current state."""
     lim = P.limits

@@ -11,6 +11,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from .._kernel import kernel
 from ..body import SA_COG_VEL, SA_POS, absolute_angles
 
 Io = namedtuple("Io", "qpos qvel sens ctrl xfrc")  # one simulation's MjData arrays (xfrc flat)
@@ -24,6 +25,7 @@ Signals = namedtuple("Signals", [
     "q", "dq",  # (7) joint angles and rates, pair order
     "brake",  # (2) braking torque magnitude at the right, left ankle
     "feedback",  # (14) sensory feedback S1..S14 into the neurons
+    "tonic", "du",  # (14) tonic input u0 + offset; the neurons' du/dt
 ])
 
 
@@ -37,10 +39,10 @@ def signals():
     """Scratch signals of one step (reused over steps and simulations)."""
     return Signals(np.empty(8), np.empty(8), np.empty(2), np.empty(2), np.empty(2),
                    np.zeros(3, np.int64), np.empty(14), np.empty(7), np.empty(7), np.zeros(2),
-                   np.empty(14))
+                   np.empty(14), np.empty(14), np.empty(14))
 
 
-@njit(cache=True)
+@kernel
 def sense(io, L, foot_flat_angle, X):
     """The body's state as the blocks read it: angles (eq. 1's th), foot points, COG velocity."""
     absolute_angles(io.qpos, io.qvel, L.jq, L.jd, foot_flat_angle, X.th, X.dth)

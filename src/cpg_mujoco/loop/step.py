@@ -23,6 +23,7 @@ state and this step's signals (docs/controller_blocks.md).
 
 from numba import njit
 
+from .._kernel import kernel
 from .. import feedback, gait_state, ground, rhythm, stability, torques
 from . import checks
 from .mujoco_api import mj_step1, mj_step2
@@ -32,7 +33,7 @@ from .trajectory import record
 RUNNING = checks.RUNNING
 
 
-@njit(cache=True)
+@kernel
 def control(i, io, L, P, S, X):
     """Sense and command simulation i at its current state: ground forces, global state, joint
     torques into ctrl, feedback into X.feedback. Returns (status, detail) of the checks."""
@@ -46,7 +47,7 @@ def control(i, io, L, P, S, X):
     return checks.check(i, io, L, P, S, X)
 
 
-@njit(cache=True)
+@kernel
 def update(i, P, S, X, dt):
     """Advance the controller state of simulation i by one step."""
     rhythm.update(i, P.rhythm, S, X, dt)
@@ -54,7 +55,7 @@ def update(i, P, S, X, dt):
     stability.update(i, P.stability, S, X, dt)
 
 
-@njit(cache=True)
+@kernel
 def controller_step(i, io, L, P, S, X, R, record_on, dt):
     """The controller's part of one physics step of simulation i, at the state mj_step1 (or the
     caller's own model) has sensed: control, record (every R.every steps), then the state update.
@@ -81,10 +82,19 @@ def advance(n_steps, m_addr, d_addr, views, L, P, S, R, record_on, dt):
     qpos_l, qvel_l, sens_l, ctrl_l, xfrc_l = views
     for i in range(m_addr.shape[0]):
         io = Io(qpos_l[i], qvel_l[i], sens_l[i], ctrl_l[i], xfrc_l[i])
-        for _ in range(n_steps):
-            if S.status[i] != RUNNING:
-                break
-            mj_step1(m_addr[i], d_addr[i])
-            if not controller_step(i, io, L, P, S, X, R, record_on, dt):
-                break
-            mj_step2(m_addr[i], d_addr[i])
+        _steps(n_steps, i, m_addr[i], d_addr[i], io, L, P, S, X, R, record_on, dt)
+
+
+# Without numba's reference counting (_nrt=False): the kernels, inlined here, take whole records,
+# and every copy of a record in the inlined code would count references of all its arrays
+# (~3 x the controller's own cost). Nothing here or in what it calls may allocate; advance owns
+# the arrays (the records are the caller's).
+@njit(cache=True, _nrt=False)
+def _steps(n_steps, i, m, d, io, L, P, S, X, R, record_on, dt):
+    for _ in range(n_steps):
+        if S.status[i] != RUNNING:
+            break
+        mj_step1(m, d)
+        if not controller_step(i, io, L, P, S, X, R, record_on, dt):
+            break
+        mj_step2(m, d)

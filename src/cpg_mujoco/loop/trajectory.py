@@ -14,8 +14,8 @@ import os
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from .._kernel import kernel
 from ..body import POINTS, SA_COG, SA_COG_VEL
 from ..gait_state import NAMES as GLOBAL_STATES
 from ..scenario import JOINTS
@@ -122,18 +122,19 @@ class Recording(NamedTuple):
 EMPTY = Recording.allocate(1, 0, 1, 1, 1)
 
 
-@njit(cache=True)
+@kernel
 def record(i, io, L, S, R):
     """Sample simulation i into R (its count-th sample; nothing once R is full)."""
     k = R.count[i]
     if k >= R.qpos.shape[1]:
         return
-    R.qpos[i, k] = io.qpos
-    R.qvel[i, k] = io.qvel
-    R.u[i, k] = S.u[i]
-    R.v[i, k] = S.v[i]
+    _copy(io.qpos, R.qpos[i, k])
+    _copy(io.qvel, R.qvel[i, k])
+    _copy(S.u[i], R.u[i, k])
+    _copy(S.v[i], R.v[i, k])
     R.gstate[i, k] = S.gstate[i]
-    R.torque[i, k] = S.torque[i]
+    for r in range(S.torque.shape[1]):
+        _copy(S.torque[i, r], R.torque[i, k, r])
     a, b = L.sadr[SA_COG], L.sadr[SA_COG_VEL]
     R.cog[i, k, 0] = io.sens[a]
     R.cog[i, k, 1] = io.sens[a + 2]
@@ -141,8 +142,16 @@ def record(i, io, L, S, R):
     R.cog[i, k, 3] = io.sens[b + 2]
     R.tau_s[i, k] = S.tau_s[i]
     R.v_p[i, k] = S.v_p[i]
-    R.grf[i, k] = S.grf[i]
+    for p in range(S.grf.shape[1]):
+        _copy(S.grf[i, p], R.grf[i, k, p])
     R.count[i] = k + 1
+
+
+@kernel
+def _copy(src, dst):
+    """dst[:] = src without the temporary copy numba makes for a slice assignment."""
+    for j in range(src.shape[0]):
+        dst[j] = src[j]
 
 
 # --- memory ----------------------------------------------------------------------------------------
