@@ -74,7 +74,7 @@ def test_memory_estimate_refuses_a_run_memory_cannot_hold(flat, monkeypatch):
     sim.run(0.2)
     R = sim.recording
     assert recording_bytes(1, R.qpos.shape[1], R.qpos.shape[2], R.qvel.shape[2]) == sum(
-        a.nbytes for a in R[2:])
+        a.nbytes for a in R.buffers())
 
 
 @pytest.mark.parametrize("extra,what", [

@@ -184,3 +184,27 @@ def test_forward_model_prediction_runs_and_adapts(flat):
     # walk without the controller, bit for bit
     off = _run(sc.with_overrides({"stability.enabled": False}), 0.35).trajectory()
     assert np.array_equal(tr["qpos"], off["qpos"]) and np.array_equal(tr["u"], off["u"])
+
+
+def _same(a, b, what):
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True), (what, k)
+
+
+def test_forward_model_batch_members_keep_their_own_update_interval(flat):
+    fm = flat.with_overrides({"stability.prediction": "forward_model",
+                              "stability.update_interval": 0.1})
+    other = fm.with_overrides({"stability.update_interval": 0.03})
+    batch = _run([fm, other], 0.4)
+    for i, sc in enumerate((fm, other)):
+        _same(_run(sc, 0.4).trajectory(), batch.trajectory(i), i)
+
+
+def test_a_second_run_carries_the_trajectory_on(flat):
+    for sc in (flat, flat.with_overrides({"stability.prediction": "forward_model"})):
+        sim = Simulation(sc)
+        sim.run(0.3)
+        sim.run(0.2)
+        whole = _run(sc, 0.5).trajectory()
+        _same(whole, sim.trajectory(), sc["stability.prediction"])

@@ -151,12 +151,21 @@ class Simulation:
     def time(self) -> np.ndarray:
         return self.state.step * self.dt
 
-    def allocate_recording(self, duration: float) -> trajectory.Recording:
-        """Preallocate the trajectory of `duration` s; MemoryLimitError above memory_limit()."""
+    def allocate_recording(self, duration: float, carry_on: bool = False) -> trajectory.Recording:
+        """Preallocate the trajectory of `duration` s from now on; MemoryLimitError above
+        memory_limit(). carry_on: keep what the current recording holds and add room after it."""
         samples = int(round(duration / self.dt)) // self.record_every + 2
         m = self.bodies[0].model
-        trajectory.check_memory(self.n, duration, self.dt, self.record_every * self.dt, m.nq, m.nv)
-        self.recording = trajectory.Recording.allocate(self.n, samples, self.record_every, m.nq, m.nv)
+        held = self.recording.qpos.shape[1] if carry_on and self.recording is not None else 0
+        trajectory.check_memory(self.n, duration + held * self.record_every * self.dt, self.dt,
+                                self.record_every * self.dt, m.nq, m.nv)
+        if held:
+            self.recording = self.recording.extended(samples)
+        else:
+            every = self.record_every
+            start = -(-int(self.state.step.max()) // every) * every  # the next sampled step
+            self.recording = trajectory.Recording.allocate(self.n, samples, every, m.nq, m.nv,
+                                                           start)
         return self.recording
 
     def advance(self, n_steps: int, record: bool = True) -> None:
@@ -188,23 +197,25 @@ class Simulation:
         return stability.predict(self.fork(i), horizon_steps)
 
     def run(self, duration: float | None = None, progress: bool = False, chunk: float = 0.25) -> None:
-        """Simulate `duration` seconds (default: the scenario's), recording every record_interval."""
+        """Simulate `duration` seconds (default: the scenario's), recording every record_interval;
+        a second run carries the first on (its trajectory continues the first's)."""
         duration = self.scenarios[0]["simulation.duration"] if duration is None else duration
         n_total = int(round(duration / self.dt))
-        self.allocate_recording(duration)
+        self.allocate_recording(duration, carry_on=self.recording is not None)
         forward = stability.forward_members(self.params.stability)
-        update = int(self.params.stability.update[0]) if forward else 0
+        update = self.params.stability.update
         chunk_steps = max(1, int(round(chunk / self.dt)))
-        if forward:
-            chunk_steps = update
+        if forward:  # stop at every member's control instants (the members run in step)
+            chunk_steps = math.gcd(*(int(update[i]) for i in forward))
         bar = _progress(n_total * self.dt, progress)
         done = 0
         while done < n_total and np.any(self.state.status == RUNNING):
-            k = min(chunk_steps, n_total - done)
+            now = int(self.state.step[self.state.status == RUNNING].max())
+            k = min(chunk_steps - now % chunk_steps, n_total - done)
             self.advance(k)
             done += k
             for i in forward:
-                if self.state.status[i] == RUNNING and done % update == 0:
+                if self.state.status[i] == RUNNING and self.state.step[i] % update[i] == 0:
                     stability.forward_update(self, i)
             bar.update(k * self.dt)
         bar.close()

@@ -75,9 +75,10 @@ LABEL_KEYS = ("columns", "units")
 
 
 class Recording(NamedTuple):
-    """Preallocated record buffers (N, T, ...), filled every `every` steps."""
+    """Preallocated record buffers (N, T, ...), filled every `every` steps from step `start` on."""
 
     every: int
+    start: int  # the step of the first sample (a multiple of every)
     count: np.ndarray  # (N,) int samples written
     qpos: np.ndarray
     qvel: np.ndarray
@@ -91,25 +92,30 @@ class Recording(NamedTuple):
     grf: np.ndarray
 
     @classmethod
-    def allocate(cls, n: int, samples: int, every: int, nq: int, nv: int) -> "Recording":
+    def allocate(cls, n: int, samples: int, every: int, nq: int, nv: int,
+                 start: int = 0) -> "Recording":
         z = lambda *s: np.zeros((n, samples) + s)  # noqa: E731
-        return cls(every, np.zeros(n, np.int64), z(nq), z(nv), z(14), z(14),
+        return cls(every, start, np.zeros(n, np.int64), z(nq), z(nv), z(14), z(14),
                    np.zeros((n, samples), np.int64), z(4, 7), z(4), z(), z(), z(4, 2))
+
+    def buffers(self) -> tuple:
+        """The (N, T, ...) sample buffers."""
+        return self[3:]
 
     def extended(self, samples: int) -> "Recording":
         """A copy with room for `samples` more samples (a run carried on by another run)."""
         n, t = self.qpos.shape[:2]
         new = Recording.allocate(n, t + samples, self.every, self.qpos.shape[2],
-                                 self.qvel.shape[2])
+                                 self.qvel.shape[2], self.start)
         new.count[:] = self.count
-        for a, b in zip(self[2:], new[2:]):
+        for a, b in zip(self.buffers(), new.buffers()):
             b[:, :t] = a
         return new
 
     def as_dict(self, i: int, dt: float) -> dict:
         """The trajectory of simulation i (trimmed to what was written)."""
         k = int(self.count[i])
-        t = np.arange(k) * self.every * dt
+        t = (self.start + np.arange(k) * self.every) * dt
         T = self.torque[i, :k]
         return dict(
             time=t, qpos=self.qpos[i, :k], qvel=self.qvel[i, :k], u=self.u[i, :k],
