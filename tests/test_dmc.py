@@ -241,3 +241,20 @@ def test_gymnasium_make_without_importing_cpg_mujoco_first():
                          timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
     assert out.stdout.startswith("ok")
+
+
+def test_observations_belong_to_the_state_after_the_step():
+    """dm_control's own Physics ends a step on mj_step1: sensors and positions match qpos/qvel."""
+    import mujoco
+
+    env = dmc.load("walk", task_kwargs={"random": 0})
+    env.reset()
+    env.step(np.zeros(env.action_spec().shape))
+    physics = env.physics
+    m, d = physics.model.ptr, physics.data.ptr
+    fresh = mujoco.MjData(m)
+    fresh.qpos[:], fresh.qvel[:] = d.qpos, d.qvel
+    mujoco.mj_forward(m, fresh)
+    assert np.array_equal(d.xpos, fresh.xpos)
+    a = physics.sim.bodies[0].sensor["cog_vel"]
+    assert np.array_equal(d.sensordata[a:a + 3], fresh.sensordata[a:a + 3])

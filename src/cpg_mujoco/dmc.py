@@ -10,8 +10,9 @@ loads too but is not in ALL_TASKS: the gait is not identified for stairs and the
 falls on the first steps (about 2.2 s), so it is not yet a task one can score.
 
 Dynamics. The neurons, feedback and stability controller run at the physics rate (0.5 ms) inside
-each control step of CONTROL_TIMESTEP = 10 ms (the compiled loop of cpg_mujoco.simulation steps
-the Physics' own MjData between mj_step1 and mj_step2).
+each control step of CONTROL_TIMESTEP = 10 ms (the compiled loop of cpg_mujoco.loop steps the
+Physics' own MjData between mj_step1 and mj_step2; a control step ends on mj_step1, as
+dm_control's own Physics does, so observations belong to the current qpos/qvel).
 
 Action: 8 numbers in [-1, 1] (clipped), scaled inside to physical units: a[0:7] * 50 N m are
 residual torques added to the 7 joints (lumbar, hip_r, hip_l, knee_r, knee_l, ankle_r, ankle_l),
@@ -52,6 +53,7 @@ from __future__ import annotations
 import collections
 from pathlib import Path
 
+import mujoco as mj
 import numpy as np
 from dm_control import mujoco
 from dm_control.mujoco.wrapper import MjModel
@@ -63,7 +65,7 @@ from dm_env import specs
 from . import scenario as scenario_mod
 from .body import build_model
 from .scenario import JOINTS
-from .simulation import RUNNING, Simulation
+from .loop import RUNNING, Simulation
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 TASKS = {"walk": "flat_walk.toml", "walk_no_stability": "flat_walk_no_stability.toml",
@@ -90,8 +92,12 @@ class Physics(mujoco.Physics):
         self.sim = Simulation(scenario, bodies=[body], datas=[self.data.ptr])
 
     def step(self, nstep: int = 1) -> None:
+        """nstep physics steps of the CPG walk, ending on mj_step1 as dm_control's own Physics
+        does: observations (sensordata, xpos) then belong to the new qpos/qvel, not to the state
+        before the last integration. The loop's next mj_step1 recomputes the same values."""
         with self.check_invalid_state():
             self.sim.advance(nstep, record=False)
+            mj.mj_step1(self.model.ptr, self.data.ptr)
 
     def joint_angles(self):
         return self.data.qpos[self.sim.bodies[0].joint_qpos].copy()
