@@ -75,3 +75,26 @@ def test_reading_a_folder_that_is_not_a_bundle_says_so(tmp_path, sim):
     with pytest.raises(NotABundleError, match="cannot read"):
         read_bundle(tmp_path / "run")
     json.loads((tmp_path / "run" / "metrics.json").read_text())
+
+
+def test_trajectory_npz_carries_column_names_and_units(sim, tmp_path):
+    import numpy as np
+
+    from cpg_mujoco.loop import trajectory
+    from cpg_mujoco.recorder import read_labels
+
+    out = tmp_path / "run"
+    write_bundle(sim, out, figures=False)
+    labels = read_labels(out)
+    assert set(labels["columns"]) == set(trajectory.NAMES) == set(sim.trajectory())
+    assert labels["columns"]["qpos"] == [list(trajectory.QPOS)]
+    assert labels["columns"]["ground_force"] == [["heel_r", "heel_l", "toe_r", "toe_l"], ["x", "z"]]
+    assert labels["units"]["tau_s"] == "N m"
+    _, traj, _ = read_bundle(out)
+    for name, cols in labels["columns"].items():  # every labelled axis has its columns
+        assert list(traj[name].shape[1:]) == [len(c) for c in cols], name
+    # a bundle written before the labels (no "columns"/"units" entries) still reads
+    with np.load(out / "trajectory.npz") as z:
+        old = {k: z[k] for k in z.files if k not in trajectory.LABEL_KEYS}
+    np.savez(out / "trajectory.npz", **old)
+    assert read_labels(out) == {} and read_bundle(out)[1].keys() == traj.keys()

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .body import absolute_angles
+from .loop import trajectory
 
 RIGHT_ON_STATES = (0, 1, 2, 3)  # g1..g4 have s_ron = 1
 LEFT_ON_STATES = (0, 3, 4, 5)  # g1, g4, g5, g6 have s_lon = 1
@@ -106,11 +107,12 @@ def stability_activity(traj: dict, scenario, skip: float = 10.0) -> dict:
     tmax = scenario["stability.tau_s_max"]
     at_clip = (tau_s <= 1e-9) | (tau_s >= tmax * (1 - 1e-9))
     span = t[steady][-1] - t[steady][0]
-    brake = traj["torque_stability"][steady][:, 5:7]
+    ankles = [trajectory.column("torque_stability", a) for a in ("ankle_r", "ankle_l")]
+    brake = traj["torque_stability"][steady][:, ankles]
     on = np.any(brake != 0.0, axis=1)
     # Delivered: the muscle torque (active + braking, clipped at the ceiling) minus the active part.
     lim = scenario["torques.limit.ankle"]
-    active = traj["torque_active"][steady][:, 5:7]
+    active = traj["torque_active"][steady][:, ankles]
     delivered = np.clip(active + brake, -lim, lim) - active
     clipped = np.any((brake != 0.0) & (np.abs(delivered - brake) > 1e-6 * np.maximum(1, np.abs(brake))),
                      axis=1)

@@ -66,6 +66,7 @@ from . import scenario as scenario_mod
 from .body import build_model
 from .scenario import JOINTS
 from .loop import RUNNING, Simulation
+from .loop.trajectory import QPOS
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 TASKS = {"walk": "flat_walk.toml", "walk_no_stability": "flat_walk_no_stability.toml",
@@ -81,6 +82,7 @@ SPEED_BAND = 0.05  # m/s either side of the target: full speed reward
 SPEED_MARGIN = 0.3  # m/s beyond the band: speed reward 0.1
 SPEED_TIME_CONSTANT = 1.0  # s, of the averaged speed the reward uses (about one stride)
 SIGMA = 0.02  # rad, initial pitch and joint angle perturbation
+_X, _Z, _PITCH = (QPOS.index(c) for c in ("x", "z", "pitch"))  # the trajectory's qpos columns
 
 
 class Physics(mujoco.Physics):
@@ -111,7 +113,7 @@ class Physics(mujoco.Physics):
 
     def pelvis(self):
         """x velocity, height, pitch of the pelvis."""
-        return np.array([self.data.qvel[0], self.data.qpos[1], self.data.qpos[2]])
+        return np.array([self.data.qvel[_X], self.data.qpos[_Z], self.data.qpos[_PITCH]])
 
     def neuron_outputs(self):
         return np.maximum(self.sim.state.u[0], 0.0)

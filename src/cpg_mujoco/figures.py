@@ -22,6 +22,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 
 from .analysis import contacts, paper_angles, strikes  # noqa: E402
 from .body import Body  # noqa: E402
+from .loop import trajectory  # noqa: E402
 
 PAIR_NAMES = ("trunk", "R hip", "L hip", "R knee", "L knee", "R ankle", "L ankle")
 RIGHT, LEFT, TRUNK = "tab:red", "tab:blue", "0.3"  # the model's leg materials are red / blue too
@@ -135,7 +136,7 @@ def panel_overview(ax, traj: dict, window, scenario=None) -> None:
     """The whole run: the COG path over the terrain, each heel strike as a tick on the ground
     (right red, left blue) and the window of panel (a) shaded."""
     t, cog = traj["time"], traj["cog"]
-    x, z = cog[:, 0], cog[:, 1]
+    x, z = cog[:, trajectory.column("cog", "x")], cog[:, trajectory.column("cog", "z")]
     x0, x1 = float(min(x.min(), 0.0)) - 0.3, float(x.max()) + 0.5
     _draw_terrain(ax, scenario, x0, x1)
     ax.plot(x, z, color="k", lw=0.7, label="COG height")
@@ -210,12 +211,13 @@ def panel_tau_s(ax, traj: dict, enabled: bool = True) -> None:
         return
     ax.plot(traj["time"], traj["tau_s"], color="k", lw=1.0)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("tau_s (N m)")
+    ax.set_ylabel(f"tau_s ({trajectory.unit('tau_s')})")
     vp = traj["v_p"]
     if np.isfinite(vp).any():
         ax2 = ax.twinx()
         ax2.plot(traj["time"], vp, color="tab:green", lw=0.7)
-        ax2.set_ylabel("predicted mean COG\nvelocity v_p (m/s)", color="tab:green")
+        ax2.set_ylabel(f"predicted mean COG\nvelocity v_p ({trajectory.unit('v_p')})",
+                       color="tab:green")
     ax.set_title("(d) stability torque magnitude tau_s (black) and v_p (green)")
 
 

@@ -26,8 +26,8 @@ from . import __version__
 from . import scorecard
 from ._proc import pid_alive
 from .analysis import gait_metrics, stability_activity
+from .loop import Simulation, trajectory
 from .rhythm import scenario_behaviour
-from .simulation import Simulation
 
 MARKER = ".cpg-walk-bundle"
 BUNDLE_FILES = (MARKER, "metrics.json", "trajectory.npz", "scenario.json", "stick.png",
@@ -160,8 +160,9 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
                       "numpy": np.__version__},
         )
         # Uncompressed: deflate shrank a 60 s trajectory only 1.5x (25 to 17 MB) and took 0.76 s;
-        # np.savez writes it in 0.04 s.
-        np.savez(tmp / "trajectory.npz", **traj,
+        # np.savez writes it in 0.04 s. "columns" and "units" (JSON strings) label the arrays
+        # (cpg_mujoco.loop.trajectory.FIELDS).
+        np.savez(tmp / "trajectory.npz", **traj, **trajectory.npz_labels(),
                  joint_qpos=body.joint_qpos, joint_dof=body.joint_dof,
                  foot_flat_angle=np.float64(body.foot_flat_angle))
         (tmp / "scenario.json").write_text(json.dumps(sc.data, indent=1))
@@ -218,8 +219,16 @@ def run_metrics(sc, body, traj: dict, outcome) -> dict:
     return metrics
 
 
+def read_labels(path: str | Path) -> dict:
+    """The column names and units a bundle's trajectory.npz carries ({} for a bundle written
+    before they were stored): {"columns": {field: [[names] per axis]}, "units": {field: unit}}."""
+    with np.load(Path(path) / "trajectory.npz") as z:
+        return {k: json.loads(str(z[k])) for k in trajectory.LABEL_KEYS if k in z.files}
+
+
 def read_bundle(path: str | Path) -> tuple:
-    """(scenario, trajectory dict, metrics dict) of a bundle written by write_bundle."""
+    """(scenario, trajectory dict, metrics dict) of a bundle written by write_bundle (the
+    trajectory's arrays; their labels: read_labels)."""
     from .scenario import from_dict
 
     from .scenario import ScenarioError
@@ -234,7 +243,7 @@ def read_bundle(path: str | Path) -> tuple:
     try:
         sc = from_dict(json.loads((path / "scenario.json").read_text()))
         with np.load(path / "trajectory.npz") as z:
-            traj = {k: z[k] for k in z.files}
+            traj = {k: z[k] for k in z.files if k not in trajectory.LABEL_KEYS}
         metrics = json.loads((path / "metrics.json").read_text())
     except (OSError, ValueError, EOFError, KeyError, ScenarioError, zipfile.BadZipFile) as exc:
         raise NotABundleError(f"{path}: cannot read the bundle ({type(exc).__name__}: {exc})") from None

@@ -30,6 +30,7 @@ import numpy as np
 from . import _gl, scenario as scenario_mod
 from .body import Body, build_model
 from .gait_state import NAMES
+from .loop import trajectory
 
 NO_STATE = "flight"
 SHADOW_SIZE = 1024  # px: shadow map with --shadow (MuJoCo's 4096 costs 1.9x more on llvmpipe)
@@ -140,13 +141,16 @@ def overlay_lines(traj: dict, k: int, label: str = "", stability: bool = True) -
     g = int(traj["global_state"][k])
     lines = [f"{label}t = {traj['time'][k]:6.2f} s",
              f"state {NAMES[g] if g >= 0 else NO_STATE}",
-             f"COG velocity {traj['cog_velocity'][k][0]:5.2f} m/s"]
+             f"COG velocity {traj['cog_velocity'][k][_VX]:5.2f} "
+             f"{trajectory.unit('cog_velocity')}"]
     if stability:
-        lines.append(f"tau_s {traj['tau_s'][k]:6.1f} N m")
+        lines.append(f"tau_s {traj['tau_s'][k]:6.1f} {trajectory.unit('tau_s')}")
     return lines
 
 
 _SHOWN = ("time", "qpos", "global_state", "cog_velocity", "tau_s")  # what a frame shows
+assert set(_SHOWN) <= set(trajectory.NAMES)
+_VX = trajectory.column("cog_velocity", "x")
 
 
 class Panel:

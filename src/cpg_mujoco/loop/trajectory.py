@@ -59,6 +59,10 @@ def column(name: str, col: str, axis: int = 0) -> int:
     return BY_NAME[name].columns[axis].index(col)
 
 
+def unit(name: str) -> str:
+    return BY_NAME[name].unit
+
+
 def labels() -> dict:
     """{"columns": {field: [[names] per axis]}, "units": {field: unit}}: what trajectory.npz
     stores (as JSON strings) beside the arrays."""
