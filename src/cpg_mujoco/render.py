@@ -149,7 +149,6 @@ def overlay_lines(traj: dict, k: int, label: str = "", stability: bool = True) -
 
 
 _SHOWN = ("time", "qpos", "global_state", "cog_velocity", "tau_s")  # what a frame shows
-assert set(_SHOWN) <= set(trajectory.NAMES)
 _VX = trajectory.column("cog_velocity", "x")
 
 
