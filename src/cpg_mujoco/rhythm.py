@@ -7,14 +7,21 @@ Pair order (docs/model.md, Flexor and extensor): trunk (neurons 1-2), right hip 
 (7-8), left knee (9-10), right ankle (11-12), left ankle (13-14). In each pair the odd neuron is
 the flexor and the even one the extensor (docs/model.md derives every feedback sign from this).
 The state is integrated by forward Euler with the physics time step, in step with MuJoCo.
+
+As a block of the step loop (docs/controller_blocks.md): parameters [neurons], state u, v and the
+tonic-input offset a dm_control action sets; `update` is its step.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+from ._kernel import kernel
+
 
 N_NEURONS = 14
 N_PAIRS = 7
@@ -35,8 +42,13 @@ def outputs(u, y):
 @njit(cache=True)
 def euler_step(u, v, S, w, tau, tau_prime, beta, u0, dt):
     """Advance (u, v) in place by one forward-Euler step of eq. 2 (arrays over the 14 neurons)."""
+    euler_step_into(u, v, S, w, tau, tau_prime, beta, u0, dt, np.empty(u.shape[0]))
+
+
+@njit(cache=True)
+def euler_step_into(u, v, S, w, tau, tau_prime, beta, u0, dt, du):
+    """euler_step with the scratch array du (n) given: no allocation (the compiled step loop)."""
     n = u.shape[0]
-    du = np.empty(n)
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -161,3 +173,39 @@ def scenario_behaviour(scenario) -> dict:
     return isolated_behaviour(nr["weights"], per_neuron(nr["tau"]), per_neuron(nr["tau_prime"]),
                               np.full(14, nr["beta"]), np.full(14, nr["u0"]), nr["initial_u"],
                               nr["initial_v"], dt=scenario["simulation.timestep"])
+
+
+# --- the rhythm generator as a block of the step loop -------------------------------------------
+
+NAME = "rhythm"
+
+
+class PARAMS(NamedTuple):
+    weights: np.ndarray  # (14, 14) w_ij
+    tau: np.ndarray  # (14) s
+    tau_prime: np.ndarray  # (14) s
+    beta: np.ndarray  # (14)
+    u0: np.ndarray  # (14) tonic input
+
+
+STATE = ("u", "v", "u0_offset")  # (14) membrane states, (14) self-inhibition, () added to u0
+
+
+def pack(sc, body) -> PARAMS:
+    nr = sc["neurons"]
+    return PARAMS(np.array(nr["weights"], float), per_neuron(nr["tau"]),
+                  per_neuron(nr["tau_prime"]), np.full(14, nr["beta"]), np.full(14, nr["u0"]))
+
+
+def initial(sc) -> dict:
+    return dict(u=np.array(sc["neurons.initial_u"], float),
+                v=np.array(sc["neurons.initial_v"], float), u0_offset=np.float64(0.0))
+
+
+@kernel
+def update(i, P, S, X, dt):
+    """One Euler step of eq. 2 for simulation i with the feedback X.feedback (S1..S14)."""
+    for k in range(X.tonic.shape[0]):
+        X.tonic[k] = P.u0[i, k] + S.u0_offset[i]
+    euler_step_into(S.u[i], S.v[i], X.feedback, P.weights[i], P.tau[i], P.tau_prime[i],
+                    P.beta[i], X.tonic, dt, X.du)
