@@ -2,7 +2,7 @@
 
 import json
 
-from cpg_mujoco import reproduce
+from cpg_mujoco import report, reproduce
 
 TINY = {"flat_duration": 3.0, "starts": 2, "sigmas": (0.01,), "floquet_starts": 2,
         "taga_duration": 0.5, "compare_states": 5, "stairs_duration": 1.0}
@@ -11,12 +11,12 @@ TINY = {"flat_duration": 3.0, "starts": 2, "sigmas": (0.01,), "floquet_starts": 
 def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
     logs = []
     r = reproduce.reproduce(tmp_path, config=TINY, workers=1, log=logs.append)
-    assert [c["claim"] for c in r["claims"]] == [c[0] for c in reproduce.CLAIMS]
+    assert [c["claim"] for c in r["claims"]] == [c[0] for c in report.CLAIMS]
     # the flat walk with the controller does not fall in 3 s: that claim passes, and the
     # one that needs a fall after 3-15 m cannot (3 s of walking is about 3.4 m, and it walks)
     assert r["claims"][1]["passed"] and not r["flat_with"]["fell"]
     md = (tmp_path / "report.md").read_text()
-    assert md.count("| PASS |") + md.count("| FAIL |") >= len(reproduce.CLAIMS)
+    assert md.count("| PASS |") + md.count("| FAIL |") >= len(report.CLAIMS)
     html = (tmp_path / "report.html").read_text()
     assert "<table>" in html and "data:image/png;base64," in html
     for f in ("fig3_4_flat.png", "fig5_6_stairs.png", "starts.json", "limit_cycle.json",

@@ -1,7 +1,11 @@
-"""Command line: `cpg-walk run | identify | render | compare | analyze | figure | starts | export`.
+"""Command line: `cpg-walk run | reproduce | identify | render | compare | analyze | figure | starts |
+convergence | export`.
 
 Every command checks all its arguments and its output path before any work: a bad one exits 2
-with one line naming it and what is allowed; a diverged run exits 3, a missing renderer 4."""
+with one line naming it and what is allowed; a diverged run exits 3, a missing renderer 4.
+
+(Over 300 lines because it is one argparse parser and one short handler per command, with the
+argument checks they share; each handler only parses, checks and calls the module that works.)"""
 
 from __future__ import annotations
 

@@ -13,6 +13,10 @@ chunk one batched Simulation. After each generation it checkpoints (CMA state, g
 best so far) atomically; `--resume` continues after a kill and reproduces the uninterrupted run.
 The best candidate is written as its base scenario plus changes (``base`` and the searched keys)
 whose meta.source records the search file, seed, generation and objective value.
+
+(Over 300 lines because the search file's parsing, the CMA-ES loop with its checkpoint, and the
+two evaluators it hands generations to form one resumable contract: a checkpoint written by one
+part is read by the others.)
 """
 
 from __future__ import annotations

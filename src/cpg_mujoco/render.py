@@ -14,6 +14,9 @@ side camera the shadow (cast away from it) changes a pixel by 10/255 at most (re
 `shadows=True` (`--shadow`) draws it from a SHADOW_SIZE map instead of MuJoCo's 4096. The output
 suffix is checked before any frame is drawn; the file is written atomically (a temp file renamed
 into place) with the ordinary mode 0666 less the umask.
+
+(Over 300 lines because the frame source, the worker pool and the ffmpeg stream are one pipeline
+whose ordering and memory bound depend on each other.)
 """
 
 from __future__ import annotations

@@ -26,6 +26,9 @@ Per-stride values are averaged over the strides.
 `penalty(card)` is the objective's measure of the distance from human walking: for each feature
 log(1 + the excess outside its range in units of the feature's `scale`), capped; a feature that
 cannot be measured (too few strides) counts the cap.
+
+(Just over 300 lines: the features, their penalty and the figure that shows them are one
+definition; a third of the file is this docstring and the feature definitions.)
 """
 
 from __future__ import annotations
