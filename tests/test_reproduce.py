@@ -27,3 +27,20 @@ def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
     reproduce.reproduce(tmp_path, config=TINY, workers=1, log=logs.append)
     kept = [m for m in logs if "done before" in m]
     assert len(kept) == 7, logs  # 4 bundles and 3 JSON stages (the Taga-ground bundle is inside its stage)
+
+
+def test_videos_render_each_bundle_once(tmp_path, monkeypatch):
+    """--video: one mp4 per bundle, written atomically, kept on a rerun."""
+    calls = []
+
+    def fake_render(source, out, workers=2):
+        calls.append(source.name)
+        out.write_bytes(b"mp4")
+
+    import cpg_mujoco.render
+    monkeypatch.setattr(cpg_mujoco.render, "render", fake_render)
+    made = reproduce.videos(tmp_path, log=lambda m: None)
+    assert [p.name for p in made] == [f"{n}.mp4" for n in reproduce.VIDEOS]
+    assert calls == list(reproduce.VIDEOS) and not list(tmp_path.glob(".*partial*"))
+    reproduce.videos(tmp_path, log=lambda m: None)
+    assert len(calls) == len(reproduce.VIDEOS)
