@@ -2,7 +2,10 @@
 
 import json
 
+import pytest
+
 from cpg_mujoco import report, reproduce
+from cpg_mujoco.recorder import OutputError
 
 TINY = {"flat_duration": 3.0, "starts": 2, "sigmas": (0.01,), "floquet_starts": 2,
         "taga_duration": 0.5, "compare_states": 5, "stairs_duration": 1.0}
@@ -27,6 +30,8 @@ def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
     reproduce.reproduce(tmp_path, config=TINY, workers=1, log=logs.append)
     kept = [m for m in logs if "done before" in m]
     assert len(kept) == 7, logs  # 4 bundles and 3 JSON stages (the Taga-ground bundle is inside its stage)
+    with pytest.raises(OutputError, match="other settings"):  # a --quick folder is not resumed as full
+        reproduce.reproduce(tmp_path, config=dict(TINY, starts=3), workers=1, log=logs.append)
 
 
 def test_videos_render_each_bundle_once(tmp_path, monkeypatch):

@@ -145,9 +145,17 @@ def videos(out: Path, log=print, workers: int = 2) -> list[Path]:
 def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: dict | None = None,
               log=print) -> dict:
     """Run every stage into `out` (resuming a previous run there) and write the report."""
+    from .recorder import OutputError
+
     cfg = dict(QUICK if quick else FULL, **(config or {}))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    settings = out / "settings.json"
+    wanted = json.loads(json.dumps(cfg))  # as it reads back (tuples become lists)
+    if settings.exists() and json.loads(settings.read_text()) != wanted:
+        raise OutputError(f"--out {out} holds a reproduction with other settings "
+                          f"({settings}): resume it with the same options, or use another folder")
+    _atomic_json(settings, wanted)
     workers = workers or os.cpu_count() or 1
     t0 = time.perf_counter()
     flat = _scenario("flat_walk")
