@@ -6,7 +6,8 @@ x-coordinates, x_f3, x_f4 the right and left toe. Each pair receives +S on its f
 and -S on its extensor, so S_{2k} = -S_{2k-1}.
 
 As a block of the step loop (docs/controller_blocks.md): parameters [feedback], no state; `sense`
-is its step.
+is its step. With model.variant = "taga1991" it runs Taga's 1991 feedback instead
+(cpg_mujoco.feedback_taga1991, gains taga1991.a).
 """
 
 import math
@@ -16,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from . import feedback_taga1991
 from .gait_state import global_state
 
 
@@ -49,6 +51,8 @@ class PARAMS(NamedTuple):
     q: np.ndarray  # (9) gains q1..q9
     trunk_reference: np.ndarray  # rad, th1's reference
     foot_flat_angle: np.ndarray  # rad, alpha0 of the feet's absolute angles th7, th8
+    taga1991: np.ndarray  # 1.0: Taga's 1991 feedback (model.variant), 0.0: appendix 2's
+    a: np.ndarray  # (8) Taga's a1..a8 (zero for the paper's variant)
 
 
 STATE = ()
@@ -56,8 +60,10 @@ STATE = ()
 
 def pack(sc, body) -> PARAMS:
     fb = sc["feedback"]
+    taga = sc["model.variant"] == "taga1991"
     return PARAMS(np.array([fb[f"q{i}"] for i in range(1, 10)], float),
-                  fb["trunk_reference"] * math.pi, fb["foot_flat_angle"])
+                  fb["trunk_reference"] * math.pi, fb["foot_flat_angle"], float(taga),
+                  np.array(sc["taga1991.a"], float) if taga else np.zeros(8))
 
 
 def initial(sc) -> dict:
@@ -67,5 +73,8 @@ def initial(sc) -> dict:
 @kernel
 def sense(i, P, S, X):
     """S1..S14 of simulation i into X.feedback."""
+    if P.taga1991[i] > 0.0:
+        feedback_taga1991.sensory_input(X.th, X.dth, X.on[0], X.on[1], P.a[i], X.feedback)
+        return
     sensory_input(X.th, X.dth, X.heel_x, X.toe_x, X.on[0], X.on[1], P.q[i],
                   P.trunk_reference[i], P.foot_flat_angle[i], X.feedback)

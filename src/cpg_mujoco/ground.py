@@ -1,6 +1,12 @@
 """The ground as a block of the step loop (docs/controller_blocks.md): it packs [ground], keeps the
 spring anchors and the latest ground force at the four foot points, and `forces` senses them
-each step. The terrain and the force laws are cpg_mujoco.environment's."""
+each step. The terrain and the force laws are cpg_mujoco.environment's.
+
+With model.variant = "taga1991" (the five-link body, no feet) the spring-damper ground acts at
+the two ankle points (the heel_* sites of models/taga1991_five_link.xml; the toe rows of grf stay
+0) and its force is applied at the shank's centre of mass, with no moment, as the Newton-Euler
+equations of the public reimplementation of Taga (1991) (mfurukawa/taga-bipedal-locomotion-1991,
+taga1991.cpp: Fg enters the shank's translational equations only) have it (docs/taga1991.md)."""
 
 from typing import NamedTuple
 
@@ -22,6 +28,7 @@ class PARAMS(NamedTuple):
     tread: np.ndarray  # m
     count: np.ndarray  # steps (as a float)
     start_x: np.ndarray  # m, the first riser
+    shank_com: np.ndarray  # 1.0: the five-link ground (ankle points, force at the shank COM)
 
 
 STATE = ("anchor", "grf")  # (4, 2) spring anchors (x0, anchored); (4, 2) latest force (x, z) at
@@ -32,7 +39,8 @@ def pack(sc, body) -> PARAMS:
     gr = sc["ground"]
     return PARAMS(float(gr["model"] == "spring_damper"), gr["stiffness"], gr["damping"],
                   float(gr["terrain"] == "stairs"), gr["stairs"]["rise"], gr["stairs"]["tread"],
-                  float(gr["stairs"]["count"]), gr["stairs"]["start_x"])
+                  float(gr["stairs"]["count"]), gr["stairs"]["start_x"],
+                  float(sc["model.variant"] == "taga1991"))
 
 
 def initial(sc) -> dict:
@@ -51,6 +59,9 @@ def forces(i, io, L, P, S):
     (at the foot COM, with the moment of the force at the point), MuJoCo contact's read from the
     touch sensors (one step late, as MuJoCo's contact forces are)."""
     sens, sadr, xfrc, foot_rows, grf = io.sens, L.sadr, io.xfrc, L.foot_rows, S.grf
+    if P.shank_com[i] > 0.0:
+        five_link_forces(i, io, L, P, S)
+        return
     spring = P.spring[i] > 0.0
     if spring:
         for r in foot_rows:
@@ -75,3 +86,26 @@ def forces(i, io, L, P, S):
         else:
             grf[i, p, 0] = 0.0
             grf[i, p, 1] = sens[sadr[SA_TOUCH + p]]
+
+
+@kernel
+def five_link_forces(i, io, L, P, S):
+    """Taga's ground on the five-link body: the spring-damper force at each ankle point (heel
+    sites), applied at the shank's centre of mass (xfrc_applied acts at the body's COM) with no
+    moment."""
+    sens, sadr, xfrc, rows, grf = io.sens, L.sadr, io.xfrc, L.shank_rows, S.grf
+    for r in rows:
+        for c in range(6):
+            xfrc[r + c] = 0.0
+    for p in range(2):
+        a = sadr[SA_POS + p]
+        b = sadr[SA_VEL + p]
+        h = height(i, P, sens[a])
+        fx, fz = spring_damper_force(sens[a], sens[a + 2], sens[b], sens[b + 2], h,
+                                     S.anchor[i, p], P.stiffness[i], P.damping[i])
+        xfrc[rows[p] + 0] += fx
+        xfrc[rows[p] + 2] += fz
+        grf[i, p, 0] = fx
+        grf[i, p, 1] = fz
+        grf[i, p + 2, 0] = 0.0
+        grf[i, p + 2, 1] = 0.0

@@ -193,8 +193,13 @@ STATE = ("u", "v", "u0_offset")  # (14) membrane states, (14) self-inhibition, (
 
 def pack(sc, body) -> PARAMS:
     nr = sc["neurons"]
+    if sc["model.variant"] == "taga1991":  # 12 neurons, no trunk pair (cpg_mujoco.rhythm_taga1991)
+        from .rhythm_taga1991 import tonic
+        u0 = tonic(sc)
+    else:
+        u0 = np.full(14, nr["u0"])
     return PARAMS(np.array(nr["weights"], float), per_neuron(nr["tau"]),
-                  per_neuron(nr["tau_prime"]), np.full(14, nr["beta"]), np.full(14, nr["u0"]))
+                  per_neuron(nr["tau_prime"]), np.full(14, nr["beta"]), u0)
 
 
 def initial(sc) -> dict:

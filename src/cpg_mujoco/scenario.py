@@ -74,8 +74,13 @@ def _f(lo=-INF, hi=INF, unit="", open_lo=False, default=None):
 
 POS = dict(lo=0.0, open_lo=True)
 
+VARIANTS = ("ni_hiramatsu_kato", "taga1991")  # model.variant: the paper's blocks or Taga 1991's
+
 SCHEMA: dict[str, Any] = {
     "meta": {"name": Spec("str"), "description": Spec("str"), "source": Spec("str")},
+    # Which controller and body the blocks run: the paper's (default) or Taga's 1991 five-link
+    # walker (docs/taga1991.md), whose own values are the [taga1991] table.
+    "model": {"variant": Spec("choice", choices=VARIANTS, default=VARIANTS[0])},
     "body": {"model": Spec("str")},
     "simulation": {
         "timestep": _f(1e-5, 0.01, "s"),
@@ -153,6 +158,14 @@ SCHEMA: dict[str, Any] = {
         "cog_speed": _f(unit="m/s", hi=1e4, default=15.0, **POS),
         "neuron_state": _f(hi=1e12, default=1e4, **POS),
     },
+}
+# The [taga1991] table: required with model.variant = "taga1991", not allowed otherwise. Taga's
+# notation (Biol. Cybern. 65:147-159, Appendix D): p_* gains of the flexor (f) and extensor (e)
+# of hip (h), knee (k), ankle (a); a1..a8 the feedback gains; b1 the hip viscosity.
+TAGA1991_SCHEMA = {
+    **{f"p_{j}{fe}": _f(0.0, 1e4, "N m per unit output") for j in "hka" for fe in "fe"},
+    "a": Spec("vector", -1e4, 1e4, length=8),
+    "b1": _f(0.0, 1e4, "N m s/rad^2"),
 }
 DEFAULTS = {"divergence." + k: spec.default for k, spec in SCHEMA["divergence"].items()}
 
@@ -311,9 +324,39 @@ class Scenario:
         return from_dict(data, self.path)
 
 
+def _schema_for(raw: dict) -> dict:
+    """SCHEMA, with the [taga1991] table where model.variant names it."""
+    model = raw.get("model") if isinstance(raw, dict) else None
+    if isinstance(model, dict) and model.get("variant") == "taga1991":
+        return {**SCHEMA, "taga1991": TAGA1991_SCHEMA}
+    return SCHEMA
+
+
+def _variant_checks(d: dict) -> None:
+    """Taga's 1991 network has no trunk pair: its 12 neurons sit in the slots 3..14 of the 14 (the
+    pair order is his: hips, knees, ankles), and the trunk slots 1, 2 must stay empty."""
+    if d["model"]["variant"] != "taga1991":
+        return
+    nr = d["neurons"]
+    trunk = [nr["weights"][i][j] for i in range(14) for j in (0, 1)]
+    trunk += [nr["weights"][i][j] for i in (0, 1) for j in range(14)]
+    trunk += nr["initial_u"][:2] + nr["initial_v"][:2]
+    if any(v != 0.0 for v in trunk):
+        raise ScenarioError("neurons.weights: with model.variant = 'taga1991' the trunk neurons "
+                            "1, 2 are absent; allowed: zero rows and columns 1, 2 and zero "
+                            "initial_u, initial_v there")
+    if d["ground"]["model"] != "spring_damper":
+        raise ScenarioError("ground.model: the five-link body of model.variant = 'taga1991' has "
+                            "no feet for MuJoCo contact; allowed: 'spring_damper'")
+    if d["stability"]["enabled"]:
+        raise ScenarioError("stability.enabled: the five-link body has no ankles to brake; "
+                            "allowed: false with model.variant = 'taga1991'")
+
+
 def from_dict(raw: dict, path: Path | None = None) -> Scenario:
-    data = _validate(raw, SCHEMA)
+    data = _validate(raw, _schema_for(raw))
     _cross_checks(data)
+    _variant_checks(data)
     return Scenario(data, path)
 
 

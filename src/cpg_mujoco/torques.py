@@ -8,6 +8,7 @@ Joint damping is MuJoCo's own dof damping (integrated implicitly), set from the 
 As a block of the step loop (docs/controller_blocks.md): parameters [torques] and [passive]; state
 the latest torques, rows ACTIVE, PASSIVE, STABILITY (written by the stability controller) and
 APPLIED, and the residual torque a dm_control action adds; `command` and then `apply` are its step.
+With model.variant = "taga1991" both run Taga's 1991 torques (cpg_mujoco.torques_taga1991).
 """
 
 from typing import NamedTuple
@@ -16,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from . import torques_taga1991 as taga
 from .rhythm import outputs
 from .scenario import per_joint
 
@@ -53,15 +55,26 @@ class PARAMS(NamedTuple):
     stiffness: np.ndarray  # (7) N m/rad beyond the range
     limit_damping: np.ndarray  # (7) N m s/rad beyond the range
     limit: np.ndarray  # (7) N m, the muscles' torque limit
+    taga1991: np.ndarray  # 1.0: Taga's 1991 torques (model.variant), 0.0: the paper's
+    gain_f: np.ndarray  # (7) Taga's p_f (flexor) gains, joint order (zero for the paper's variant)
+    gain_e: np.ndarray  # (7) Taga's p_e (extensor) gains
+    b1: np.ndarray  # N m s/rad^2, Taga's hip viscosity
 
 
 STATE = ("torque", "extra_torque")  # (4, 7) latest torques (rows above); (7) residual torque
 
 
 def pack(sc, body) -> PARAMS:
+    taga = sc["model.variant"] == "taga1991"
+    gain_f, gain_e = np.zeros(7), np.zeros(7)
+    if taga:
+        t = sc["taga1991"]
+        gain_f = np.array([0.0, t["p_hf"], t["p_hf"], t["p_kf"], t["p_kf"], t["p_af"], t["p_af"]])
+        gain_e = np.array([0.0, t["p_he"], t["p_he"], t["p_ke"], t["p_ke"], t["p_ae"], t["p_ae"]])
     return PARAMS(per_joint(sc["torques.gain"]), np.radians(per_joint(sc["passive.lower"])),
                   np.radians(per_joint(sc["passive.upper"])), per_joint(sc["passive.stiffness"]),
-                  per_joint(sc["passive.limit_damping"]), per_joint(sc["torques.limit"]))
+                  per_joint(sc["passive.limit_damping"]), per_joint(sc["torques.limit"]),
+                  float(taga), gain_f, gain_e, sc["taga1991.b1"] if taga else 0.0)
 
 
 def initial(sc) -> dict:
@@ -75,15 +88,24 @@ def command(i, io, L, P, S, X):
     for j in range(7):
         X.q[j] = io.qpos[L.jq[j]]
         X.dq[j] = io.qvel[L.jd[j]]
-    active_torque(X.y, P.gain[i], S.torque[i, ACTIVE])
+    if P.taga1991[i] > 0.0:
+        taga.active_torque(X.y, P.gain_f[i], P.gain_e[i], S.torque[i, ACTIVE])
+    else:
+        active_torque(X.y, P.gain[i], S.torque[i, ACTIVE])
     passive_torque(X.q, X.dq, P.lower[i], P.upper[i], P.stiffness[i], P.limit_damping[i],
                    S.torque[i, PASSIVE])
+    if P.taga1991[i] > 0.0:
+        taga.hip_viscosity(X.q, X.dq, P.b1[i], S.torque[i, PASSIVE])
+        taga.apply(S.torque[i], S.extra_torque[i], P.limit[i], X.on[0], X.on[1], io.ctrl,
+                   io.xfrc, L.shank_rows, ACTIVE, PASSIVE, STABILITY, APPLIED)
 
 
 @kernel
 def apply(i, io, P, S):
     """The joint torques into ctrl. Muscles saturate: active + stability + residual torque within
     +-limit; the passive (tissue) torque adds outside the muscles' limit."""
+    if P.taga1991[i] > 0.0:  # applied in command (it needs the contact and the shank rows)
+        return
     torque, ctrl = S.torque, io.ctrl
     for j in range(7):
         lim = P.limit[i, j]

@@ -46,6 +46,7 @@ class Body:
     joint_dof: np.ndarray  # (7,) qvel address
     sensor: dict  # name -> sensordata address
     foot_body: np.ndarray  # (2,) body ids of foot_r, foot_l
+    shank_body: np.ndarray  # (2,) body ids of shank_r, shank_l
     foot_flat_angle: float  # alpha0 (rad), from the model's geometry
 
     @property
@@ -95,7 +96,8 @@ def build_model(scenario: Scenario) -> Body:
         body = _COMPILED[key] = compiled
     return Body(model=copy.copy(body.model), joint_qpos=body.joint_qpos.copy(),
                 joint_dof=body.joint_dof.copy(), sensor=dict(body.sensor),
-                foot_body=body.foot_body.copy(), foot_flat_angle=body.foot_flat_angle)
+                foot_body=body.foot_body.copy(), shank_body=body.shank_body.copy(),
+                foot_flat_angle=body.foot_flat_angle)
 
 
 _COMPILED: dict[tuple, Body] = {}
@@ -137,6 +139,7 @@ def _compile(scenario: Scenario) -> Body:
         joint_dof=np.array([model.jnt_dofadr[model.joint(n).id] for n in JOINTS]),
         sensor=sensor,
         foot_body=np.array([model.body("foot_r").id, model.body("foot_l").id]),
+        shank_body=np.array([model.body("shank_r").id, model.body("shank_l").id]),
         foot_flat_angle=foot_flat_angle(model),
     )
 

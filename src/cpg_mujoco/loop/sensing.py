@@ -15,7 +15,8 @@ from .._kernel import kernel
 from ..body import SA_COG_VEL, SA_POS, absolute_angles
 
 Io = namedtuple("Io", "qpos qvel sens ctrl xfrc")  # one simulation's MjData arrays (xfrc flat)
-Layout = namedtuple("Layout", "jq jd sadr foot_rows")  # qpos/qvel of the 7 joints, sensors, 6 x foot body
+# qpos/qvel of the 7 joints, sensors, 6 x foot body, 6 x shank body (xfrc_applied rows)
+Layout = namedtuple("Layout", "jq jd sadr foot_rows shank_rows")
 Signals = namedtuple("Signals", [
     "th", "dth",  # (8) the paper's absolute angles th1..th8 and their rates
     "heel_x", "toe_x",  # (2) x of the right, left heel (x_f1, x_f2) and toe (x_f3, x_f4)
@@ -31,7 +32,8 @@ Signals = namedtuple("Signals", [
 
 def layout(body) -> Layout:
     return Layout(body.joint_qpos.astype(np.int64), body.joint_dof.astype(np.int64),
-                  body.sensor_addresses, (6 * body.foot_body).astype(np.int64))
+                  body.sensor_addresses, (6 * body.foot_body).astype(np.int64),
+                  (6 * body.shank_body).astype(np.int64))
 
 
 @njit(cache=True)
