@@ -44,7 +44,8 @@ def test_partial_tables_merge_per_entry(tmp_path):
 
 
 SHIPPED = sorted((ROOT / "scenarios").glob("*.toml")) + sorted((ROOT / "scenarios" / "identified").glob("*.toml"))
-ROOTS = {"taga1991_start.toml"}  # the one scenario with no base: every value, with its source
+# The scenarios with no base: every value, with its source (the paper's body; Taga 1991's five-link walker)
+ROOTS = {"taga1991_start.toml", "taga1991.toml"}
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.relative_to(ROOT / "scenarios").as_posix())

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from .scenario import variant
 from . import feedback_taga1991
 from .gait_state import global_state
 
@@ -60,7 +61,7 @@ STATE = ()
 
 def pack(sc, body) -> PARAMS:
     fb = sc["feedback"]
-    taga = sc["model.variant"] == "taga1991"
+    taga = variant(sc) == "taga1991"
     return PARAMS(np.array([fb[f"q{i}"] for i in range(1, 10)], float),
                   fb["trunk_reference"] * math.pi, fb["foot_flat_angle"], float(taga),
                   np.array(sc["taga1991.a"], float) if taga else np.zeros(8))

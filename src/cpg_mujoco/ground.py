@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._kernel import kernel
+from .scenario import variant
 from .body import SA_FOOT_COM, SA_POS, SA_TOUCH, SA_VEL
 from .environment import spring_damper_force, surface_height
 
@@ -40,7 +41,7 @@ def pack(sc, body) -> PARAMS:
     return PARAMS(float(gr["model"] == "spring_damper"), gr["stiffness"], gr["damping"],
                   float(gr["terrain"] == "stairs"), gr["stairs"]["rise"], gr["stairs"]["tread"],
                   float(gr["stairs"]["count"]), gr["stairs"]["start_x"],
-                  float(sc["model.variant"] == "taga1991"))
+                  float(variant(sc) == "taga1991"))
 
 
 def initial(sc) -> dict:

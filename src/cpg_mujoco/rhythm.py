@@ -162,7 +162,7 @@ def _pair_period(t, x):
 def per_neuron(table: dict) -> np.ndarray:
     """A per-joint-type table {trunk, hip, knee, ankle} -> the 14 per-neuron values (pair order:
     each pair's two neurons share their joint's value)."""
-    from .scenario import per_joint
+    from .scenario import per_joint, variant
 
     return np.repeat(per_joint(table), 2)
 
@@ -193,7 +193,9 @@ STATE = ("u", "v", "u0_offset")  # (14) membrane states, (14) self-inhibition, (
 
 def pack(sc, body) -> PARAMS:
     nr = sc["neurons"]
-    if sc["model.variant"] == "taga1991":  # 12 neurons, no trunk pair (cpg_mujoco.rhythm_taga1991)
+    from .scenario import variant
+
+    if variant(sc) == "taga1991":  # 12 neurons, no trunk pair (cpg_mujoco.rhythm_taga1991)
         from .rhythm_taga1991 import tonic
         u0 = tonic(sc)
     else:

@@ -78,9 +78,6 @@ VARIANTS = ("ni_hiramatsu_kato", "taga1991")  # model.variant: the paper's block
 
 SCHEMA: dict[str, Any] = {
     "meta": {"name": Spec("str"), "description": Spec("str"), "source": Spec("str")},
-    # Which controller and body the blocks run: the paper's (default) or Taga's 1991 five-link
-    # walker (docs/taga1991.md), whose own values are the [taga1991] table.
-    "model": {"variant": Spec("choice", choices=VARIANTS, default=VARIANTS[0])},
     "body": {"model": Spec("str")},
     "simulation": {
         "timestep": _f(1e-5, 0.01, "s"),
@@ -162,6 +159,9 @@ SCHEMA: dict[str, Any] = {
 # The [taga1991] table: required with model.variant = "taga1991", not allowed otherwise. Taga's
 # notation (Biol. Cybern. 65:147-159, Appendix D): p_* gains of the flexor (f) and extensor (e)
 # of hip (h), knee (k), ankle (a); a1..a8 the feedback gains; b1 the hip viscosity.
+# [model]: which controller and body the blocks run, the paper's (the default: a file without the
+# table, whose resolved data stay as they were) or Taga's 1991 five-link walker (docs/taga1991.md).
+MODEL_SCHEMA = {"variant": Spec("choice", choices=VARIANTS)}
 TAGA1991_SCHEMA = {
     **{f"p_{j}{fe}": _f(0.0, 1e4, "N m per unit output") for j in "hka" for fe in "fe"},
     "a": Spec("vector", -1e4, 1e4, length=8),
@@ -324,18 +324,25 @@ class Scenario:
         return from_dict(data, self.path)
 
 
+def variant(sc) -> str:
+    """model.variant of a scenario (its default where the file has no [model] table)."""
+    return sc.data.get("model", {}).get("variant", VARIANTS[0])
+
+
 def _schema_for(raw: dict) -> dict:
-    """SCHEMA, with the [taga1991] table where model.variant names it."""
+    """SCHEMA, with [model] where the file has it and [taga1991] where model.variant names it."""
     model = raw.get("model") if isinstance(raw, dict) else None
+    if model is None:
+        return SCHEMA
     if isinstance(model, dict) and model.get("variant") == "taga1991":
-        return {**SCHEMA, "taga1991": TAGA1991_SCHEMA}
-    return SCHEMA
+        return {**SCHEMA, "model": MODEL_SCHEMA, "taga1991": TAGA1991_SCHEMA}
+    return {**SCHEMA, "model": MODEL_SCHEMA}
 
 
 def _variant_checks(d: dict) -> None:
     """Taga's 1991 network has no trunk pair: its 12 neurons sit in the slots 3..14 of the 14 (the
     pair order is his: hips, knees, ankles), and the trunk slots 1, 2 must stay empty."""
-    if d["model"]["variant"] != "taga1991":
+    if d.get("model", {}).get("variant") != "taga1991":
         return
     nr = d["neurons"]
     trunk = [nr["weights"][i][j] for i in range(14) for j in (0, 1)]

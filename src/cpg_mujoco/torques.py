@@ -19,7 +19,7 @@ from numba import njit
 from ._kernel import kernel
 from . import torques_taga1991 as taga
 from .rhythm import outputs
-from .scenario import per_joint
+from .scenario import per_joint, variant
 
 
 @njit(cache=True)
@@ -65,7 +65,7 @@ STATE = ("torque", "extra_torque")  # (4, 7) latest torques (rows above); (7) re
 
 
 def pack(sc, body) -> PARAMS:
-    taga = sc["model.variant"] == "taga1991"
+    taga = variant(sc) == "taga1991"
     gain_f, gain_e = np.zeros(7), np.zeros(7)
     if taga:
         t = sc["taga1991"]
