@@ -162,7 +162,7 @@ def _pair_period(t, x):
 def per_neuron(table: dict) -> np.ndarray:
     """A per-joint-type table {trunk, hip, knee, ankle} -> the 14 per-neuron values (pair order:
     each pair's two neurons share their joint's value)."""
-    from .scenario import per_joint
+    from .scenario import per_joint, variant
 
     return np.repeat(per_joint(table), 2)
 
@@ -193,8 +193,15 @@ STATE = ("u", "v", "u0_offset")  # (14) membrane states, (14) self-inhibition, (
 
 def pack(sc, body) -> PARAMS:
     nr = sc["neurons"]
+    from .scenario import variant
+
+    if variant(sc) == "taga1991":  # 12 neurons, no trunk pair (cpg_mujoco.rhythm_taga1991)
+        from .rhythm_taga1991 import tonic
+        u0 = tonic(sc)
+    else:
+        u0 = np.full(14, nr["u0"])
     return PARAMS(np.array(nr["weights"], float), per_neuron(nr["tau"]),
-                  per_neuron(nr["tau_prime"]), np.full(14, nr["beta"]), np.full(14, nr["u0"]))
+                  per_neuron(nr["tau_prime"]), np.full(14, nr["beta"]), u0)
 
 
 def initial(sc) -> dict:
