@@ -5,22 +5,28 @@ Parameters are packed per simulation into arrays (loop.blocks); nothing in the l
 number. The whole step loop is compiled with numba and calls MuJoCo's C API directly, so no
 Python runs per step: a Python controller costs ~10x mj_step (docs/model.md, Performance), this
 one a fraction of it (benchmarks/step_cost.py).
+
+The simulations of a batch are spread over `threads` threads (default: all cores, set_threads),
+each stepping whole simulations with the GIL released; a simulation's result is the same whatever
+the thread count (tests/test_threads.py).
 """
 
 from __future__ import annotations
 
 import math
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Sequence
 
 import mujoco
 import numpy as np
-from numba.typed import List
 
 from .. import stability
 from ..body import FALL_SENSORS, POINTS, SA_COG, Body, build_model, initial_state
 from ..scenario import Scenario, ScenarioError
-from . import blocks, records, sensing, trajectory
+from . import blocks, mujoco_api, records, sensing, trajectory
 from .checks import CAUSES, DIVERGED, FELL_CONTACT, RUNNING, divergence_detail
 from .step import advance
 
@@ -50,9 +56,71 @@ class Outcome:
 
 
 def _views(datas):
-    """Typed Lists of each MjData's qpos, qvel, sensordata, ctrl, xfrc_applied (flat)."""
-    views = [(d.qpos, d.qvel, d.sensordata, d.ctrl, d.xfrc_applied.reshape(-1)) for d in datas]
-    return tuple(List(v[k] for v in views) for k in range(5))
+    """(addresses (N, 5), lengths (N, 5)) of each MjData's qpos, qvel, sensordata, ctrl and
+    xfrc_applied (flat) for the compiled loop: plain arrays, no per-process typed-List cost. The
+    MjData must outlive them (the Simulation or fork holds it)."""
+    n = len(datas)
+    addr, size = mujoco_api.addresses([a for d in datas for a in (
+        d.qpos, d.qvel, d.sensordata, d.ctrl, d.xfrc_applied.reshape(-1))])
+    return addr.reshape(n, 5), size.reshape(n, 5)
+
+
+# --- threads -------------------------------------------------------------------------------------
+
+_default_threads: int | None = None  # None: all cores
+_pool: tuple[int, ThreadPoolExecutor] | None = None  # (pid that made it, pool)
+_pool_lock = threading.Lock()
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def set_threads(threads: int | None) -> None:
+    """The default `threads` of the Simulations this process makes from now on (None or 0: all
+    cores). A worker process of a search sets 1: the workers already share the cores."""
+    global _default_threads
+    if threads is not None and threads < 0:
+        raise ValueError(f"threads: {threads} (1 or more, 0 = all cores)")
+    _default_threads = threads or None
+
+
+def default_threads() -> int:
+    return _default_threads or cores()
+
+
+def _executor(threads: int) -> ThreadPoolExecutor:
+    """The process's stepping threads (at least `threads`); a forked child makes its own."""
+    global _pool
+    with _pool_lock:
+        if _pool is None or _pool[0] != os.getpid() or _pool[1]._max_workers < threads:
+            if _pool is not None and _pool[0] == os.getpid():
+                _pool[1].shutdown(wait=False)
+            _pool = (os.getpid(), ThreadPoolExecutor(max(threads, cores()),
+                                                     thread_name_prefix="cpg-step"))
+        return _pool[1]
+
+
+def _step_parallel(threads: int, members: np.ndarray, step) -> None:
+    """step(part) for parts of `members`, on `threads` threads: each thread takes the next part
+    when it is done with one (simulations that fell cost nothing, so the shares balance)."""
+    parts = iter(np.array_split(members, min(len(members), 4 * threads)))
+    lock = threading.Lock()
+
+    def work():
+        while True:
+            with lock:
+                part = next(parts, None)
+            if part is None:
+                return
+            step(part)
+
+    for f in [_executor(threads).submit(work) for _ in range(threads)]:
+        f.result()
 
 
 class _Fork:
@@ -68,7 +136,7 @@ class _Fork:
         self._views = _views([self.data])
 
     def advance(self, n_steps: int) -> None:
-        advance(n_steps, self._m_addr, np.array([self.data._address], np.uint64), self._views,
+        advance(n_steps, np.zeros(1, np.int64), self._m_addr, np.array([self.data._address], np.uint64), self._views,
                 self._layout, self.params, self.state, trajectory.EMPTY, False, self._dt)
 
 
@@ -79,9 +147,14 @@ class Simulation:
     """
 
     def __init__(self, scenarios: Scenario | Sequence[Scenario], seeds: Sequence[int] | None = None,
-                 bodies: Sequence[Body] | None = None, datas: Sequence[mujoco.MjData] | None = None):
+                 bodies: Sequence[Body] | None = None, datas: Sequence[mujoco.MjData] | None = None,
+                 threads: int | None = None):
         """`bodies` and `datas` (one per scenario) let a caller supply the compiled models and the
-        MjData to step, e.g. the dm_control Physics' own data; by default both are made here."""
+        MjData to step, e.g. the dm_control Physics' own data; by default both are made here.
+        `threads`: how many threads step the batch (default: set_threads, else all cores)."""
+        if threads is not None and threads < 1:
+            raise ValueError(f"threads: {threads} (1 or more)")
+        self.threads = threads or default_threads()
         self.scenarios = [scenarios] if isinstance(scenarios, Scenario) else list(scenarios)
         if not self.scenarios:
             raise ValueError("Simulation needs at least one scenario")
@@ -141,7 +214,7 @@ class Simulation:
             d.qpos[:], d.qvel[:] = qpos, qvel
             mujoco.mj_forward(body.model, d)
         self.start_x = np.array([d.sensordata[self.layout.sadr[SA_COG]] for d in self.datas])
-        self._lists = _views(self.datas)
+        self._views = _views(self.datas)
         self._m_addr = np.array([b.model._address for b in self.bodies], np.uint64)
         self._d_addr = np.array([d._address for d in self.datas], np.uint64)
         self.recording: trajectory.Recording | None = None
@@ -171,8 +244,18 @@ class Simulation:
     def advance(self, n_steps: int, record: bool = True) -> None:
         """Advance all running simulations by n_steps; raise nothing, set status on trouble."""
         on = record and self.recording is not None
-        advance(n_steps, self._m_addr, self._d_addr, self._lists, self.layout, self.params,
-                self.state, self.recording if on else trajectory.EMPTY, on, self.dt)
+        rec = self.recording if on else trajectory.EMPTY
+        running = np.flatnonzero(self.state.status == RUNNING)
+        threads = min(self.threads, len(running))
+
+        def step(members):
+            advance(n_steps, members, self._m_addr, self._d_addr, self._views, self.layout,
+                    self.params, self.state, rec, on, self.dt)
+
+        if threads <= 1:
+            step(running)
+        else:
+            _step_parallel(threads, running, step)
         self._check_warnings()
 
     def _check_warnings(self) -> None:

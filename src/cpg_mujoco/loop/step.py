@@ -26,7 +26,7 @@ from numba import njit
 from .._kernel import kernel
 from .. import feedback, gait_state, ground, rhythm, stability, torques
 from . import checks
-from .mujoco_api import mj_step1, mj_step2
+from .mujoco_api import float_array, mj_step1, mj_step2
 from .sensing import Io, sense, signals
 from .trajectory import record
 
@@ -72,16 +72,23 @@ def controller_step(i, io, L, P, S, X, R, record_on, dt):
     return True
 
 
-@njit(cache=True)
-def advance(n_steps, m_addr, d_addr, views, L, P, S, R, record_on, dt):
-    """Advance every running simulation by n_steps physics steps (compiled; no Python per step).
-    views: typed Lists of each simulation's qpos, qvel, sensordata, ctrl, xfrc_applied (flat).
+@njit(cache=True, nogil=True)
+def advance(n_steps, members, m_addr, d_addr, views, L, P, S, R, record_on, dt):
+    """Advance the running simulations `members` (indices into the batch) by n_steps physics
+    steps (compiled; no Python per step). views: (addresses (N, 5) uint64, lengths (N, 5)) of each
+    simulation's qpos, qvel, sensordata, ctrl, xfrc_applied (flat), see mujoco_api.addresses.
 
+    Without the GIL: threads may step disjoint members of one batch at once (loop.batch); a
+    simulation touches only its own MjData and rows i of the records, and its own scratch X, so
+    its result does not depend on which thread stepped it or with whom.
     A simulation that falls or diverges stops where it is; its status says why and when."""
     X = signals()
-    qpos_l, qvel_l, sens_l, ctrl_l, xfrc_l = views
-    for i in range(m_addr.shape[0]):
-        io = Io(qpos_l[i], qvel_l[i], sens_l[i], ctrl_l[i], xfrc_l[i])
+    addr, size = views
+    for k in range(members.shape[0]):
+        i = members[k]
+        io = Io(float_array(addr[i, 0], size[i, 0]), float_array(addr[i, 1], size[i, 1]),
+                float_array(addr[i, 2], size[i, 2]), float_array(addr[i, 3], size[i, 3]),
+                float_array(addr[i, 4], size[i, 4]))
         _steps(n_steps, i, m_addr[i], d_addr[i], io, L, P, S, X, R, record_on, dt)
 
 
@@ -89,7 +96,7 @@ def advance(n_steps, m_addr, d_addr, views, L, P, S, R, record_on, dt):
 # and every copy of a record in the inlined code would count references of all its arrays
 # (~3 x the controller's own cost). Nothing here or in what it calls may allocate; advance owns
 # the arrays (the records are the caller's).
-@njit(cache=True, _nrt=False)
+@njit(cache=True, nogil=True, _nrt=False)
 def _steps(n_steps, i, m, d, io, L, P, S, X, R, record_on, dt):
     for _ in range(n_steps):
         if S.status[i] != RUNNING:
