@@ -45,3 +45,12 @@ def die_with(parent_pid: int) -> None:
         os._exit(1)
 
     threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
+
+
+def worker_init(parent_pid: int) -> None:
+    """The initializer of a worker process of a pool: die with `parent_pid` (die_with), and step
+    batches on one thread, since the pool's processes already share the cores (loop.batch)."""
+    die_with(parent_pid)
+    from .loop.batch import set_threads  # noqa: PLC0415 (a worker steps batches anyway)
+
+    set_threads(1)

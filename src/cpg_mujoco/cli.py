@@ -414,6 +414,8 @@ def main(argv=None) -> int:
     p = _Parser(prog="cpg-walk", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     pos = _number(float, 0.0, open_lo=True)
+    threads = dict(type=_number(int, 0, 1024), help="threads that step a batch in this process "
+                   "(default 0 = all cores; worker processes step on one each)")
     mem = dict(type=pos, metavar="GIB", help="memory limit of the trajectory buffers (default: "
                "half the physical memory, or $CPG_WALK_MEMORY_LIMIT_GIB)")
     r = sub.add_parser("run", help="simulate a scenario and write a result bundle")
@@ -479,6 +481,7 @@ def main(argv=None) -> int:
     a.add_argument("--settle", type=_number(float, 0.0, 7200.0, open_lo=True), default=40.0,
                    help="s before the finite-difference fixed point")
     a.add_argument("--quiet", action="store_true", help="no progress bar")
+    a.add_argument("--threads", **threads)
     a.set_defaults(func=_analyze)
     f = sub.add_parser("figure", help="the paper's Fig. 3/4 layout from two bundles")
     f.add_argument("without", help="bundle without the stability controller")
@@ -492,6 +495,7 @@ def main(argv=None) -> int:
     p2.add_argument("--duration", type=pos)
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
+    p2.add_argument("--threads", **threads)
     p2.set_defaults(func=_starts)
     q = sub.add_parser("reproduce", help="the paper's experiments and a report of its claims "
                        "beside the measurements (docs/reproduction.md); resumes in --out")
@@ -500,6 +504,7 @@ def main(argv=None) -> int:
     q.add_argument("--video", action="store_true", help="also render the four runs' videos")
     q.add_argument("--workers", type=_number(int, 0, 1024), default=0,
                    help="processes for the perturbed starts (0 = all cores)")
+    q.add_argument("--threads", **threads)
     q.set_defaults(func=_reproduce)
 
     g = sub.add_parser("convergence", help="time-step convergence study: each scenario at several "
@@ -513,6 +518,7 @@ def main(argv=None) -> int:
     g.add_argument("--workers", type=_number(int, 0, 1024), default=0, help="processes (0 = all cores)")
     g.add_argument("--memory-limit", **mem)
     g.add_argument("--out", help="JSON file")
+    g.add_argument("--threads", **threads)
     g.set_defaults(func=_convergence)
 
     e = sub.add_parser("export", help="a bundle as OpenSim .mot files (coordinates and ground "
@@ -538,6 +544,10 @@ def _guarded(p, argv) -> int:
 
     try:
         args = p.parse_args(argv)
+        if getattr(args, "threads", None) is not None:
+            from .loop.batch import set_threads
+
+            set_threads(args.threads)
         return args.func(args)
     except UsageError as exc:
         return fail(exc, 2)

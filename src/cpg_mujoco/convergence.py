@@ -22,7 +22,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import ProcessPoolExecutor
 
-from ._proc import die_with
+from ._proc import worker_init
 from .analysis import gait_metrics
 from .recorder import STEADY_AFTER
 from .scenario import Scenario
@@ -88,7 +88,7 @@ def study(scenarios: list[Scenario], timesteps=DEFAULT_TIMESTEPS, starts: int = 
              for sc in scenarios for dt in timesteps]
     workers = min(workers or os.cpu_count() or 1, len(tasks))
     if workers > 1:
-        with ProcessPoolExecutor(workers, initializer=die_with, initargs=(os.getpid(),)) as pool:
+        with ProcessPoolExecutor(workers, initializer=worker_init, initargs=(os.getpid(),)) as pool:
             results = []
             for r in pool.map(_task, tasks):
                 results.append(r)

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from . import scenario as scenario_mod
-from ._proc import die_with
+from ._proc import worker_init
 from .objective import Objective, score, walk_terms
 from .rhythm import scenario_behaviour
 
@@ -245,11 +245,11 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
 
 class LocalEvaluator:
     """Candidates split over local worker processes (each chunk one batch); the workers die
-    with this process, even when it is killed (cpg_mujoco._proc.die_with)."""
+    with this process, even when it is killed, and step on one thread each (_proc.worker_init)."""
 
     def __init__(self, workers: int):
         self.workers = workers or os.cpu_count() or 1
-        self.pool = (ProcessPoolExecutor(self.workers, initializer=die_with,
+        self.pool = (ProcessPoolExecutor(self.workers, initializer=worker_init,
                                          initargs=(os.getpid(),)) if self.workers > 1 else None)
 
     def map(self, chunks, objective):
@@ -301,7 +301,7 @@ def _DieWithParent(pid: int):
             self.pid = pid
 
         def setup(self, worker):
-            die_with(self.pid)
+            worker_init(self.pid)
 
     return DieWithParent(pid)
 

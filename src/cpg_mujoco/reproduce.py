@@ -27,7 +27,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from . import scenario as scenario_mod
-from ._proc import die_with
+from ._proc import worker_init
 
 FULL = {"flat_duration": 60.0, "starts": 20, "sigmas": (0.01, 0.02, 0.05), "floquet_starts": 20,
         "taga_duration": 30.0, "compare_states": 1000, "stairs_duration": 30.0}
@@ -103,7 +103,7 @@ def _starts(pair, cfg, workers: int) -> list[dict]:
     tasks = [(sc, cfg["starts"], s, cfg["flat_duration"]) for s in cfg["sigmas"] for sc in pair]
     if workers <= 1:
         return [_starts_task(t) for t in tasks]
-    with ProcessPoolExecutor(min(workers, len(tasks)), initializer=die_with,
+    with ProcessPoolExecutor(min(workers, len(tasks)), initializer=worker_init,
                              initargs=(os.getpid(),)) as pool:
         return list(pool.map(_starts_task, tasks))
 
