@@ -7,7 +7,9 @@ Data flow: scenario -> body (MJCF + MjSpec) -> simulation loop (sense, neurons, 
 
 __version__ = "0.1.0"
 
-from . import _gl  # noqa: E402
+from . import _gl, _numba_cache  # noqa: E402
+
+_numba_cache.setup()  # before anything imports numba: a read-only install caches in the user's folder
 
 _gl.choose()  # before anything imports mujoco: headless rendering needs MUJOCO_GL set first
 

@@ -8,4 +8,7 @@ scratch arrays come in the step's Signals (loop.sensing)."""
 
 from numba import njit
 
+from ._numba_cache import announce
+
+announce()  # one line on stderr while the loop compiles (a cold cache), none when it loads
 kernel = njit(cache=True, inline="always")
