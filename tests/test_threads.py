@@ -56,3 +56,20 @@ def test_thread_count_defaults_and_refusals(monkeypatch):
         Simulation(sc, threads=0)
     with pytest.raises(ValueError):
         batch.set_threads(-1)
+
+
+def test_the_records_survive_numbas_cache_key_round_trip():
+    """numba's disk cache finds the compiled loop by its argument types, pickled: a record class
+    that unpickles as a new class never matches, and every process compiles again (issue 11)."""
+    import pickle
+
+    from numba import typeof
+    from numba.core import serialize
+
+    from cpg_mujoco.loop import blocks
+
+    sim = Simulation(scenario.load(FLAT_WALK), threads=1)
+    for record, cls in ((sim.params, blocks.Params), (sim.state, blocks.State)):
+        assert pickle.loads(pickle.dumps(cls)) is cls
+        t = typeof(record)
+        assert serialize.pickle.loads(serialize.dumps(t)) == t

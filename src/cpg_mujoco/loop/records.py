@@ -12,6 +12,7 @@ simulation (with its dtype). This module stacks them over a batch.
 
 from __future__ import annotations
 
+import sys
 from collections import namedtuple
 from typing import Sequence
 
@@ -39,15 +40,30 @@ def _stack_record(cls, rows):
                  for f in cls._fields))
 
 
-def make_params_type(blocks):
-    return namedtuple("Params", [b.NAME for b in blocks], module=__name__)
+# numba's on-disk cache keys a compiled function by its argument types, and a NamedTuple type by
+# its class: a class that pickle cannot find by module and name is pickled by value, unpickles as
+# a new class, and the cached loop never matches again (a full compile in every process). So the
+# record classes are named for the module-level name they are assigned to in the caller's module
+# (`Params = make_params_type(...)` in loop.blocks); tests/test_threads.py checks the round trip.
+
+def _caller_module() -> str:
+    return sys._getframe(2).f_globals["__name__"]
 
 
-def make_state_type(blocks):
+def make_params_type(blocks, name: str = "Params", module: str | None = None):
+    """The Params record of `blocks`, a class to be assigned to `name` in `module` (default:
+    the caller's module)."""
+    return namedtuple(name, [b.NAME for b in blocks], module=module or _caller_module())
+
+
+def make_state_type(blocks, name: str = "State", module: str | None = None):
+    """The flat State record of `blocks`, to be assigned to `name` in `module` (default: the
+    caller's module)."""
     fields = [f for b in blocks for f in b.STATE]
     if len(set(fields)) != len(fields):
         raise TypeError(f"two blocks declare the same state field: {fields}")
-    base = namedtuple("State", fields)
+    module = module or _caller_module()
+    base = namedtuple(name, fields, module=module)
 
     class State(base):
         """The controller state and latest sensed/commanded values of a batch (axis 0 = N)."""
@@ -57,7 +73,7 @@ def make_state_type(blocks):
         def copy(self):
             return type(self)(*(a.copy() for a in self))
 
-    State.__module__ = __name__
+    State.__module__, State.__name__, State.__qualname__ = module, name, name
     return State
 
 
