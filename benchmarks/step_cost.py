@@ -18,8 +18,10 @@ controller state) is restored before every timed run of `steps` steps.
     bare      aside only: zero torques from the same state; the body sags onto the floor, so
               its contacts, and its cost, are not those of walking (not like for like)
 
-Times are us per step per simulation; min and median over `repeats`. Targets (not tests):
-full/replay near 1; batch 64 on all cores: full <= 1.15 x rollout.
+Times are us per step per simulation; min and median over `repeats`. The all-cores row also
+prints the full run's process CPU time per wall second: near the thread count when the threads
+got the cores, near 1 or below when other work holds them (then the threaded row says little).
+Targets (not tests): full/replay near 1; batch 64 on all cores: full <= 1.15 x rollout.
 """
 
 from __future__ import annotations
@@ -92,6 +94,7 @@ class Bench:
         self.state = sim.state.copy()
         self.m_addr = np.array([m._address for m in self.models], np.uint64)
         self.d_addr = np.array([d._address for d in sim.datas], np.uint64)
+        self.cpu_per_wall = []  # of the timed full runs: about `threads` where the cores are free
 
     def restore(self) -> None:
         for m, d, s in zip(self.models, self.sim.datas, self.snap):
@@ -104,9 +107,10 @@ class Bench:
     def full(self, steps: int) -> tuple[float, np.ndarray, np.ndarray]:
         """Time of the full loop; its end states and the torques it applied (a second run)."""
         self.restore()
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         self.sim.advance(steps, record=False)
         dt = time.perf_counter() - t
+        self.cpu_per_wall.append((time.process_time() - c) / dt)
         if not (self.sim.state.status == RUNNING).all():
             raise SystemExit(f"a simulation stopped during the benchmark ({steps} steps)")
         end = self.end()
@@ -130,7 +134,8 @@ class Bench:
         _on_threads(threads, self.n, step)
         return time.perf_counter() - t, self.end()
 
-    def rollout(self, steps: int, torque: np.ndarray, threads: int, pool) -> tuple[float, np.ndarray]:
+    def rollout(self, steps: int, torque: np.ndarray, threads: int,
+                pool) -> tuple[float, np.ndarray]:
         self.restore()
         m0 = self.models[0]
         size = mujoco.mj_stateSize(m0, STATE)
@@ -175,6 +180,7 @@ def measure(sc, n: int, threads: int, settle: float, steps: int, repeats: int) -
     out = {k: (per * min(v), per * float(np.median(v))) for k, v in times.items()}
     out["rollout_same"] = same["rollout"]
     out["threaded"] = b.threaded
+    out["cpu_per_wall"] = float(np.median(b.cpu_per_wall))
     return out
 
 
@@ -205,6 +211,8 @@ def main() -> None:
         fmt = lambda a: f"{a[0]:.2f}/{a[1]:.2f}"  # noqa: E731
         ratio = lambda a, b: f"{a[0] / b[0]:.2f}/{a[1] / b[1]:.2f}"  # noqa: E731
         note = "" if r["rollout_same"] else "  (rollout's end states differ)"
+        if threads > 1:
+            note += f"  (full: process CPU / wall {r['cpu_per_wall']:.2f})"
         if threads > 1 and not r["threaded"]:
             note += "  (this Simulation has no threads option: full ran on one thread)"
         print(f"{label:<26} {fmt(f):>12} {fmt(rp):>12} {fmt(ro):>12} {ratio(f, rp):>12} "
