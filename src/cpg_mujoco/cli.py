@@ -289,22 +289,13 @@ def _report_gait(sc, traj, metrics, run) -> None:
 
 
 def _figure(args) -> int:
-    from .body import build_model
-    from .figures import paper_figure
-    from .recorder import read_bundle
+    from .figures import bundles_figure
+    from .recorder import check_output_file, read_bundle
 
-    from .recorder import check_output_file
-
-    bundles = [read_bundle(d) for d in (args.without, args.with_)]
+    for d in (args.without, args.with_):
+        read_bundle(d)  # NotABundleError names the folder before any drawing
     check_output_file(args.out, suffixes=(".png", ".pdf", ".svg"))
-    pairs = []
-    for sc, traj, m in bundles:
-        state = "with" if sc["stability.enabled"] else "without"
-        title = (f"{state} stability controller ({sc['meta.name']}): "
-                 + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
-                    else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s"))
-        pairs.append((title, build_model(sc), traj, sc))
-    paper_figure(pairs, Path(args.out))
+    bundles_figure([args.without, args.with_], Path(args.out))
     print(f"figure in {args.out}")
     return 0
 

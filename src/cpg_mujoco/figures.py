@@ -284,3 +284,20 @@ def paper_figure(pairs: list[tuple], out: Path) -> None:
         panel_tau_s(fig.add_subplot(grid[3, c0:c0 + 4]), traj,
                     True if sc is None else bool(sc["stability.enabled"]))
     _save(fig, Path(out))
+
+
+def bundles_figure(folders: list, out: Path) -> None:
+    """The paper's Fig. 3 / 4 (or 5 / 6) layout from result bundles, one column each, titled with
+    the controller's state and the run's outcome."""
+    from .body import build_model
+    from .recorder import read_bundle
+
+    pairs = []
+    for folder in folders:
+        sc, traj, m = read_bundle(folder)
+        state = "with" if sc["stability.enabled"] else "without"
+        title = (f"{state} stability controller ({sc['meta.name']}): "
+                 + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
+                    else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s"))
+        pairs.append((title, build_model(sc), traj, sc))
+    paper_figure(pairs, Path(out))

@@ -106,19 +106,9 @@ def _limit_cycle(sc, out: Path, cfg) -> dict:
 
 
 def _figure(out: Path, names: tuple, path: Path) -> None:
-    from .body import build_model
-    from .figures import paper_figure
-    from .recorder import read_bundle
+    from .figures import bundles_figure
 
-    pairs = []
-    for name in names:
-        sc, traj, m = read_bundle(out / name)
-        state = "with" if sc["stability.enabled"] else "without"
-        title = (f"{state} stability controller ({sc['meta.name']}): "
-                 + (f"fell at {m['fall_time']:.1f} s after {m['distance']:.1f} m" if m["fell"]
-                    else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s"))
-        pairs.append((title, build_model(sc), traj, sc))
-    paper_figure(pairs, path)
+    bundles_figure([out / name for name in names], path)
 
 
 VIDEOS = ("flat_with", "flat_without", "stairs_with", "stairs_without")
