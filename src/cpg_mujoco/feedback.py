@@ -17,6 +17,8 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from .schema import Spec
+from .schema import number as _f
 from .scenario import variant
 from . import feedback_taga1991
 from .gait_state import global_state
@@ -46,6 +48,15 @@ def sensory_input(th, dth, heel_x, toe_x, right_on, left_on, q, trunk_reference,
 
 
 NAME = "feedback"
+
+# This block's tables of the scenario (gathered by cpg_mujoco.scenario.schema()).
+SCHEMA = {
+    "feedback": {
+        **{f"q{i}": _f(-1e4, 1e4) for i in range(1, 10)},
+        "trunk_reference": _f(0.0, 1.0, "x pi rad"),
+        "foot_flat_angle": _f(-math.pi, math.pi, "rad"),
+    },
+}
 
 
 class PARAMS(NamedTuple):

@@ -13,11 +13,32 @@ from typing import NamedTuple
 import numpy as np
 
 from ._kernel import kernel
+from .schema import POS, Spec
+from .schema import number as _f
 from .scenario import variant
 from .body import SA_FOOT_COM, SA_POS, SA_TOUCH, SA_VEL
 from .environment import spring_damper_force, surface_height
 
 NAME = "ground"
+
+# This block's tables of the scenario (gathered by cpg_mujoco.scenario.schema()).
+SCHEMA = {
+    "ground": {
+        "model": Spec("choice", choices=("mujoco", "spring_damper")),
+        "friction": _f(0.0, 5.0),
+        "solref": Spec("vector", 1e-4, 1.0, "(time constant s, damping ratio)", length=2),
+        "stiffness": _f(unit="N/m", hi=1e7, **POS),
+        "damping": _f(0.0, 1e6, "N s/m"),
+        "contact_threshold": _f(0.0, 1e3, "N"),
+        "terrain": Spec("choice", choices=("flat", "stairs")),
+        "stairs": {
+            "rise": _f(unit="m", hi=0.5, **POS),
+            "tread": _f(0.1, 5.0, "m"),
+            "count": Spec("int", 1, 500),
+            "start_x": _f(-10.0, 100.0, "m"),
+        },
+    },
+}
 
 
 class PARAMS(NamedTuple):

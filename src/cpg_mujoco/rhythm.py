@@ -21,6 +21,8 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from .schema import Spec
+from .schema import number as _f
 
 
 N_NEURONS = 14
@@ -178,6 +180,19 @@ def scenario_behaviour(scenario) -> dict:
 # --- the rhythm generator as a block of the step loop -------------------------------------------
 
 NAME = "rhythm"
+
+# This block's tables of the scenario (gathered by cpg_mujoco.scenario.schema()).
+SCHEMA = {
+    "neurons": {
+        "tau": Spec("joint_types", 1e-3, 10.0, "s"),
+        "tau_prime": Spec("joint_types", 1e-3, 100.0, "s"),
+        "beta": _f(0.0, 100.0),
+        "u0": _f(-100.0, 100.0),
+        "weights": Spec("matrix", -100.0, 100.0, length=14),
+        "initial_u": Spec("vector", -100.0, 100.0, length=14),
+        "initial_v": Spec("vector", 0.0, 100.0, length=14),
+    },
+}
 
 
 class PARAMS(NamedTuple):

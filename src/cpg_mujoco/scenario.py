@@ -4,15 +4,16 @@ Every key is required (no model number lives in code), except the numerical safe
 ``[divergence]``, which have documented defaults (`DEFAULTS`) so files written before the table
 existed still load; a scenario may name a ``base`` scenario
 whose values it overrides key by key, which is how two scenarios are kept identical in every value
-but one. scenarios/README.md documents each key; `SCHEMA` below is the machine-checked form.
+but one. scenarios/README.md documents each key; `schema()` is the machine-checked form: the
+run's own tables here, each controller block's in its module (SCHEMA).
 
-(Over 300 lines because the schema, its checks and the base chain are one contract; a third of
-the file is `SCHEMA` itself.)
+(Over 300 lines because the schema, its checks and the base chain are one contract.)
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import tomllib
 from dataclasses import dataclass
@@ -21,62 +22,21 @@ from typing import Any
 
 import numpy as np
 
-JOINT_TYPES = ("trunk", "hip", "knee", "ankle")
-JOINTS = ("lumbar", "hip_r", "hip_l", "knee_r", "knee_l", "ankle_r", "ankle_l")
-JOINT_TYPE_OF = (0, 1, 1, 2, 2, 3, 3)  # joint (pair) index -> index into JOINT_TYPES
-
+from .schema import INF, JOINT_TYPE_OF, JOINT_TYPES, JOINTS, POS, Spec  # noqa: F401 (re-exported)
+from .schema import number as _f
 
 def per_joint(table: dict) -> np.ndarray:
     """A per-joint-type table {trunk, hip, knee, ankle} -> its 7 values in joint (pair) order."""
     return np.array([table[JOINT_TYPES[t]] for t in JOINT_TYPE_OF], float)
 
 
-INF = math.inf
-
-
 class ScenarioError(ValueError):
     """A scenario file or override is invalid; the message names the key and what is allowed."""
 
 
-@dataclass(frozen=True)
-class Spec:
-    kind: str  # float | int | bool | str | choice | vector | matrix | joint_types | joints
-    lo: float = -INF
-    hi: float = INF
-    unit: str = ""
-    choices: tuple = ()
-    length: int = 0
-    open_lo: bool = False  # lo itself not allowed
-    default: Any = None  # only for the few keys that may be omitted (see DEFAULTS)
-
-    def describe(self) -> str:
-        if self.kind == "choice":
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        if self.kind in ("bool", "str"):
-            return f"a {self.kind}"
-        left = "(" if self.open_lo else "["
-        right = "]" if self.hi != INF else ")"
-        rng = f"{left}{self.lo:g}, {self.hi:g}{right}"
-        unit = f" {self.unit}" if self.unit else ""
-        shape = {
-            "vector": f"a list of {self.length} numbers, each in ",
-            "matrix": f"a {self.length}x{self.length} list of lists of numbers, each in ",
-            "joint_types": "a table with keys " + ", ".join(JOINT_TYPES) + ", each in ",
-            "joints": "a table with keys " + ", ".join(JOINTS) + ", each in ",
-            "int": "an integer in ",
-        }.get(self.kind, "a number in ")
-        return f"{shape}{rng}{unit}"
-
-
-def _f(lo=-INF, hi=INF, unit="", open_lo=False, default=None):
-    return Spec("float", lo, hi, unit, open_lo=open_lo, default=default)
-
-
-POS = dict(lo=0.0, open_lo=True)
-
 VARIANTS = ("ni_hiramatsu_kato", "taga1991")  # model.variant: the paper's blocks or Taga 1991's
 
-SCHEMA: dict[str, Any] = {
+_HEAD: dict[str, Any] = {  # the run's own tables, before the blocks'
     "meta": {"name": Spec("str"), "description": Spec("str"), "source": Spec("str")},
     "body": {"model": Spec("str")},
     "simulation": {
@@ -87,60 +47,8 @@ SCHEMA: dict[str, Any] = {
         "seed": Spec("int", 0, 2**31 - 1),
         "initial_perturbation": _f(0.0, 0.5, "rad"),
     },
-    "ground": {
-        "model": Spec("choice", choices=("mujoco", "spring_damper")),
-        "friction": _f(0.0, 5.0),
-        "solref": Spec("vector", 1e-4, 1.0, "(time constant s, damping ratio)", length=2),
-        "stiffness": _f(unit="N/m", hi=1e7, **POS),
-        "damping": _f(0.0, 1e6, "N s/m"),
-        "contact_threshold": _f(0.0, 1e3, "N"),
-        "terrain": Spec("choice", choices=("flat", "stairs")),
-        "stairs": {
-            "rise": _f(unit="m", hi=0.5, **POS),
-            "tread": _f(0.1, 5.0, "m"),
-            "count": Spec("int", 1, 500),
-            "start_x": _f(-10.0, 100.0, "m"),
-        },
-    },
-    "neurons": {
-        "tau": Spec("joint_types", 1e-3, 10.0, "s"),
-        "tau_prime": Spec("joint_types", 1e-3, 100.0, "s"),
-        "beta": _f(0.0, 100.0),
-        "u0": _f(-100.0, 100.0),
-        "weights": Spec("matrix", -100.0, 100.0, length=14),
-        "initial_u": Spec("vector", -100.0, 100.0, length=14),
-        "initial_v": Spec("vector", 0.0, 100.0, length=14),
-    },
-    "feedback": {
-        **{f"q{i}": _f(-1e4, 1e4) for i in range(1, 10)},
-        "trunk_reference": _f(0.0, 1.0, "x pi rad"),
-        "foot_flat_angle": _f(-math.pi, math.pi, "rad"),
-    },
-    "torques": {"gain": Spec("joint_types", 0.0, 1e4, "N m per unit output"),
-                "limit": Spec("joint_types", 0.0, 1e4, "N m")},
-    "passive": {
-        "lower": Spec("joint_types", -180.0, 180.0, "deg"),
-        "upper": Spec("joint_types", -180.0, 180.0, "deg"),
-        "stiffness": Spec("joint_types", 0.0, 1e6, "N m/rad"),
-        "limit_damping": Spec("joint_types", 0.0, 1e4, "N m s/rad"),
-        "damping": Spec("joint_types", 0.0, 1e3, "N m s/rad"),
-        "knee_stop": Spec("bool"),
-        "knee_stop_angle": _f(-30.0, 30.0, "deg"),
-        "knee_stop_timeconst": _f(unit="s", hi=1.0, **POS),
-    },
-    "stability": {
-        "enabled": Spec("bool"),
-        "V": Spec("vector", -10.0, 10.0, "m/s", length=6),
-        "tau_s_initial": _f(0.0, 1e3, "N m"),
-        "tau_s_max": _f(0.0, 1e3, "N m"),
-        "k_p": _f(0.0, 1e4, "N m per m/s"),
-        "v_upper": _f(-10.0, 10.0, "m/s"),
-        "v_lower": _f(-10.0, 10.0, "m/s"),
-        "prediction": Spec("choice", choices=("extrapolate", "forward_model")),
-        "horizon": _f(0.0, 5.0, "s"),
-        "update_interval": _f(unit="s", hi=10.0, **POS),
-        "window": _f(unit="s", hi=10.0, **POS),
-    },
+}
+_TAIL: dict[str, Any] = {  # and after them
     "initial": {
         "pelvis_pitch": _f(-90.0, 90.0, "deg"),
         "joints": Spec("joints", -180.0, 180.0, "deg"),
@@ -167,7 +75,18 @@ TAGA1991_SCHEMA = {
     "a": Spec("vector", -1e4, 1e4, length=8),
     "b1": _f(0.0, 1e4, "N m s/rad^2"),
 }
-DEFAULTS = {"divergence." + k: spec.default for k, spec in SCHEMA["divergence"].items()}
+DEFAULTS = {"divergence." + k: spec.default for k, spec in _TAIL["divergence"].items()}
+
+
+@functools.cache
+def schema() -> dict[str, Any]:
+    """The scenario schema: the run's tables and each controller block's own (the SCHEMA of its
+    module: ground, rhythm generator, feedback, torques, stability controller), in file order.
+    Gathered on first use: the block modules import this one."""
+    from . import feedback, ground, rhythm, stability, torques
+
+    return {**_HEAD, **ground.SCHEMA, **rhythm.SCHEMA, **feedback.SCHEMA, **torques.SCHEMA,
+            **stability.SCHEMA, **_TAIL}
 
 
 def _check_number(key: str, value: Any, spec: Spec) -> float:
@@ -330,13 +249,13 @@ def variant(sc) -> str:
 
 
 def _schema_for(raw: dict) -> dict:
-    """SCHEMA, with [model] where the file has it and [taga1991] where model.variant names it."""
+    """schema(), with [model] where the file has it and [taga1991] where model.variant names it."""
     model = raw.get("model") if isinstance(raw, dict) else None
     if model is None:
-        return SCHEMA
+        return schema()
     if isinstance(model, dict) and model.get("variant") == "taga1991":
-        return {**SCHEMA, "model": MODEL_SCHEMA, "taga1991": TAGA1991_SCHEMA}
-    return {**SCHEMA, "model": MODEL_SCHEMA}
+        return {**schema(), "model": MODEL_SCHEMA, "taga1991": TAGA1991_SCHEMA}
+    return {**schema(), "model": MODEL_SCHEMA}
 
 
 def _variant_checks(d: dict) -> None:

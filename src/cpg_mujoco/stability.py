@@ -28,6 +28,8 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from .schema import POS, Spec
+from .schema import number as _f
 from .torques import STABILITY
 
 EXTRAPOLATE = 0
@@ -69,6 +71,23 @@ def extrapolate(mean_now, mean_before, interval, horizon):
 # --- the stability controller as a block of the step loop ---------------------------------------
 
 NAME = "stability"
+
+# This block's tables of the scenario (gathered by cpg_mujoco.scenario.schema()).
+SCHEMA = {
+    "stability": {
+        "enabled": Spec("bool"),
+        "V": Spec("vector", -10.0, 10.0, "m/s", length=6),
+        "tau_s_initial": _f(0.0, 1e3, "N m"),
+        "tau_s_max": _f(0.0, 1e3, "N m"),
+        "k_p": _f(0.0, 1e4, "N m per m/s"),
+        "v_upper": _f(-10.0, 10.0, "m/s"),
+        "v_lower": _f(-10.0, 10.0, "m/s"),
+        "prediction": Spec("choice", choices=("extrapolate", "forward_model")),
+        "horizon": _f(0.0, 5.0, "s"),
+        "update_interval": _f(unit="s", hi=10.0, **POS),
+        "window": _f(unit="s", hi=10.0, **POS),
+    },
+}
 ANKLE_R, ANKLE_L = 5, 6  # joint (pair) order
 
 

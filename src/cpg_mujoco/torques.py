@@ -17,6 +17,8 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from .schema import POS, Spec
+from .schema import number as _f
 from . import torques_taga1991 as taga
 from .rhythm import outputs
 from .scenario import per_joint, variant
@@ -45,6 +47,22 @@ def passive_torque(q, dq, lower, upper, stiffness, damping, out):
 
 
 NAME = "torques"
+
+# This block's tables of the scenario (gathered by cpg_mujoco.scenario.schema()).
+SCHEMA = {
+    "torques": {"gain": Spec("joint_types", 0.0, 1e4, "N m per unit output"),
+                "limit": Spec("joint_types", 0.0, 1e4, "N m")},
+    "passive": {
+        "lower": Spec("joint_types", -180.0, 180.0, "deg"),
+        "upper": Spec("joint_types", -180.0, 180.0, "deg"),
+        "stiffness": Spec("joint_types", 0.0, 1e6, "N m/rad"),
+        "limit_damping": Spec("joint_types", 0.0, 1e4, "N m s/rad"),
+        "damping": Spec("joint_types", 0.0, 1e3, "N m s/rad"),
+        "knee_stop": Spec("bool"),
+        "knee_stop_angle": _f(-30.0, 30.0, "deg"),
+        "knee_stop_timeconst": _f(unit="s", hi=1.0, **POS),
+    },
+}
 ACTIVE, PASSIVE, STABILITY, APPLIED = range(4)  # rows of state.torque
 
 
