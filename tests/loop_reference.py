@@ -52,11 +52,16 @@ def _forward_batch():
     return _sim_case([a, b, c], 0.8, seeds=[0, 5, 6])
 
 
+OLD_STAIRS = {"ground.stairs.rise": 0.15, "ground.stairs.tread": 0.30, "ground.stairs.start_x": 2.0,
+              "ground.stairs.landing": 20.0, "adaptation.enabled": False}
+
 CASES = {
     "flat_walk_3s": lambda: _sim_case(_load("flat_walk.toml"), 3.0),
     "flat_walk_no_stability_3s": lambda: _sim_case(_load("flat_walk_no_stability.toml"), 3.0),
     "taga_ground_2s": lambda: _sim_case(_load("taga_ground.toml"), 2.0),
-    "stairs_fall_3s": lambda: _sim_case(_load("stairs.toml"), 3.0),
+    # the stair of the reference (rise 0.15, tread 0.30 from x = 2, a 20 m landing), the
+    # environment adaptation off: stairs.toml is a building stair since issue 9
+    "stairs_fall_3s": lambda: _sim_case(_load("stairs.toml", **OLD_STAIRS), 3.0),
     "batch_of_3_seeds": lambda: _sim_case(
         [_load("flat_walk.toml", **{"simulation.initial_perturbation": p}) for p in (0.0, 0.01, 0.02)]
         , 1.5, seeds=[1, 2, 3]),

@@ -7,9 +7,12 @@
   the ground) and the vertical damper acting only while the point moves down (docs/model.md, Ground models).
   MuJoCo's foot collisions are switched off; the forces enter through xfrc_applied.
 
-Stairs: `count` steps of height `rise` and depth `tread`, the first riser at `start_x`, then a
-landing. One terrain description serves both the MuJoCo geometry (boxes added with MjSpec) and
-the spring-damper ground's surface height h(x).
+Stairs: `count` steps of height `rise` and depth `tread`, the first riser at `start_x`; the
+top step is the landing, `landing` m long (ground.stairs.landing; LANDING_LENGTH where a scenario
+does not name it), after which the surface drops back to the floor. One terrain description
+serves the MuJoCo geometry (boxes added with MjSpec), the spring-damper ground's surface height
+h(x), the figures' profile and the environment adaptation controller's view of the stair edges
+(cpg_mujoco.adaptation).
 """
 
 from __future__ import annotations
@@ -19,18 +22,41 @@ import math
 import mujoco
 from numba import njit
 
-LANDING_LENGTH = 20.0  # m of flat ground after the last step
+LANDING_LENGTH = 20.0  # m of flat ground after the last riser, where ground.stairs.landing is absent
 TERRAIN_FLAT = 0
 TERRAIN_STAIRS = 1
 
 
 @njit(cache=True)
-def surface_height(x, terrain, start_x, rise, tread, count):
-    """h(x) of the terrain."""
+def surface_height(x, terrain, start_x, rise, tread, count, landing=math.inf):
+    """h(x) of the terrain. The top tread (step `count`) is the landing, `landing` m long from
+    the last riser; beyond it the floor (h = 0) again."""
     if terrain == TERRAIN_FLAT or x < start_x:
+        return 0.0
+    if x >= landing_end(start_x, tread, count, landing):
         return 0.0
     k = math.floor((x - start_x) / tread) + 1.0
     return min(k, count) * rise
+
+
+@njit(cache=True)
+def landing_end(start_x, tread, count, landing):
+    """x where the landing at the top of the stairs ends."""
+    return start_x + (count - 1.0) * tread + landing
+
+
+def landing_length(stairs: dict) -> float:
+    """The landing's length of a scenario's [ground.stairs] table (LANDING_LENGTH when absent:
+    scenario files written before the key keep their geometry)."""
+    return float(stairs.get("landing", LANDING_LENGTH))
+
+
+def stairs_args(scenario) -> tuple:
+    """(terrain, start_x, rise, tread, count, landing): surface_height's terrain arguments."""
+    st = scenario["ground.stairs"]
+    terrain = TERRAIN_STAIRS if scenario["ground.terrain"] == "stairs" else TERRAIN_FLAT
+    return (terrain, float(st["start_x"]), float(st["rise"]), float(st["tread"]),
+            float(st["count"]), landing_length(st))
 
 
 @njit(cache=True)
@@ -48,10 +74,11 @@ def spring_damper_force(x, z, vx, vz, h, anchor, k_g, b_g):
 
 
 def add_stairs(spec: mujoco.MjSpec, rise: float, tread: float, count: int, start_x: float,
-               width: float = 1.0) -> None:
-    """Add the stair boxes (and the landing) to the world body of `spec`."""
+               width: float = 1.0, landing: float = LANDING_LENGTH) -> None:
+    """Add the stair boxes (the last one the landing, `landing` m long) to the world body of
+    `spec`."""
     for k in range(1, count + 1):
-        length = tread if k < count else LANDING_LENGTH
+        length = tread if k < count else landing
         x0 = start_x + (k - 1) * tread
         spec.worldbody.add_geom(
             name=f"stair_{k}",

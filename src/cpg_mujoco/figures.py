@@ -23,6 +23,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from .analysis import contacts, paper_angles, strikes  # noqa: E402
 from .body import Body  # noqa: E402
 from .loop import trajectory  # noqa: E402
+from .environment import landing_end, stairs_args, surface_height  # noqa: E402
 
 PAIR_NAMES = ("trunk", "R hip", "L hip", "R knee", "L knee", "R ankle", "L ankle")
 RIGHT, LEFT, TRUNK = "tab:red", "tab:blue", "0.3"  # the model's leg materials are red / blue too
@@ -71,17 +72,18 @@ def stride_window(traj: dict, strides: int = WINDOW_STRIDES) -> tuple[float, flo
 
 def terrain_profile(scenario, x0: float, x1: float) -> tuple[np.ndarray, np.ndarray]:
     """(x, z) of the walking surface between x0 and x1: flat, or the stairs' risers and treads
-    (cpg_mujoco.environment's h(x))."""
+    and the landing's end (cpg_mujoco.environment's h(x))."""
     if scenario is None or scenario["ground.terrain"] != "stairs":
         return np.array([x0, x1]), np.zeros(2)
-    st = scenario["ground.stairs"]
-    edges = st["start_x"] + st["tread"] * np.arange(st["count"])
+    terrain = stairs_args(scenario)
+    _, start, _, tread, count, landing = terrain
+    edges = np.append(start + tread * np.arange(int(count)),
+                      landing_end(start, tread, count, landing))
     edges = edges[(edges > x0) & (edges < x1)]
     xs = np.concatenate([[x0], np.repeat(edges, 2), [x1]])
 
     def h(x):
-        k = np.floor((x - st["start_x"]) / st["tread"]) + 1.0
-        return np.where(x < st["start_x"], 0.0, np.minimum(k, st["count"]) * st["rise"])
+        return surface_height(float(x), *terrain)
 
     zs = np.concatenate([[h(x0)], np.ravel([[h(e - 1e-9), h(e + 1e-9)] for e in edges]), [h(x1)]])
     return xs, zs

@@ -17,7 +17,7 @@ from .schema import POS, Spec
 from .schema import number as _f
 from .scenario import variant
 from .body import SA_FOOT_COM, SA_POS, SA_TOUCH, SA_VEL
-from .environment import spring_damper_force, surface_height
+from .environment import LANDING_LENGTH, landing_length, spring_damper_force, surface_height
 
 NAME = "ground"
 
@@ -36,6 +36,9 @@ SCHEMA = {
             "tread": _f(0.1, 5.0, "m"),
             "count": Spec("int", 1, 500),
             "start_x": _f(-10.0, 100.0, "m"),
+            # the landing at the top, from the last riser; beyond it the floor again. Left out of
+            # the resolved data where a file does not name it (environment.LANDING_LENGTH then).
+            "landing": _f(unit="m", hi=1000.0, default=LANDING_LENGTH, optional=True, **POS),
         },
     },
 }
@@ -50,6 +53,7 @@ class PARAMS(NamedTuple):
     tread: np.ndarray  # m
     count: np.ndarray  # steps (as a float)
     start_x: np.ndarray  # m, the first riser
+    landing: np.ndarray  # m, the landing's length from the last riser
     shank_com: np.ndarray  # 1.0: the five-link ground (ankle points, force at the shank COM)
 
 
@@ -62,7 +66,7 @@ def pack(sc, body) -> PARAMS:
     return PARAMS(float(gr["model"] == "spring_damper"), gr["stiffness"], gr["damping"],
                   float(gr["terrain"] == "stairs"), gr["stairs"]["rise"], gr["stairs"]["tread"],
                   float(gr["stairs"]["count"]), gr["stairs"]["start_x"],
-                  float(variant(sc) == "taga1991"))
+                  landing_length(gr["stairs"]), float(variant(sc) == "taga1991"))
 
 
 def initial(sc) -> dict:
@@ -72,7 +76,8 @@ def initial(sc) -> dict:
 @kernel
 def height(i, P, x):
     """h(x) of simulation i's terrain."""
-    return surface_height(x, P.terrain[i], P.start_x[i], P.rise[i], P.tread[i], P.count[i])
+    return surface_height(x, P.terrain[i], P.start_x[i], P.rise[i], P.tread[i], P.count[i],
+                          P.landing[i])
 
 
 @kernel

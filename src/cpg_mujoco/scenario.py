@@ -2,7 +2,9 @@
 
 Every key is required (no model number lives in code), except the numerical safety bounds of
 ``[divergence]``, which have documented defaults (`DEFAULTS`) so files written before the table
-existed still load; a scenario may name a ``base`` scenario
+existed still load, and the optional keys and tables (`Spec.optional`, `OptionalTable`:
+``ground.stairs.landing``, ``[adaptation]``), left out of the resolved data where a file does not
+name them so that older files resolve to the same data; a scenario may name a ``base`` scenario
 whose values it overrides key by key, which is how two scenarios are kept identical in every value
 but one. scenarios/README.md documents each key; `schema()` is the machine-checked form: the
 run's own tables here, each controller block's in its module (SCHEMA).
@@ -22,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .schema import INF, JOINT_TYPE_OF, JOINT_TYPES, JOINTS, POS, Spec  # noqa: F401 (re-exported)
+from .schema import INF, JOINT_TYPE_OF, JOINT_TYPES, JOINTS, POS, OptionalTable, Spec  # noqa: F401 (re-exported)
 from .schema import number as _f
 
 def per_joint(table: dict) -> np.ndarray:
@@ -81,12 +83,13 @@ DEFAULTS = {"divergence." + k: spec.default for k, spec in _TAIL["divergence"].i
 @functools.cache
 def schema() -> dict[str, Any]:
     """The scenario schema: the run's tables and each controller block's own (the SCHEMA of its
-    module: ground, rhythm generator, feedback, torques, stability controller), in file order.
+    module: ground, rhythm generator, feedback, torques, stability controller, environment
+    adaptation), in file order.
     Gathered on first use: the block modules import this one."""
-    from . import feedback, ground, rhythm, stability, torques
+    from . import adaptation, feedback, ground, rhythm, stability, torques
 
     return {**_HEAD, **ground.SCHEMA, **rhythm.SCHEMA, **feedback.SCHEMA, **torques.SCHEMA,
-            **stability.SCHEMA, **_TAIL}
+            **stability.SCHEMA, **adaptation.SCHEMA, **_TAIL}
 
 
 def _check_number(key: str, value: Any, spec: Spec) -> float:
@@ -150,6 +153,8 @@ def _validate(data: dict, schema: dict, prefix: str = "") -> dict:
     for name, spec in schema.items():
         key = prefix + name
         if name not in data:
+            if isinstance(spec, OptionalTable) or (isinstance(spec, Spec) and spec.optional):
+                continue  # left out of the resolved data; its readers apply the defaults
             if isinstance(spec, dict) and all(getattr(v, "default", None) is not None
                                               for v in spec.values()):
                 data = {**data, name: {}}  # a table of defaults may be left out whole

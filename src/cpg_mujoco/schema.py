@@ -29,6 +29,9 @@ class Spec:
     length: int = 0
     open_lo: bool = False  # lo itself not allowed
     default: Any = None  # only for the few keys that may be omitted (see DEFAULTS)
+    # With a default: a key left out of the resolved data where a file does not name it (its
+    # readers apply the default), so adding it leaves the data of older files as they were.
+    optional: bool = False
 
     def describe(self) -> str:
         if self.kind == "choice":
@@ -49,8 +52,27 @@ class Spec:
         return f"{shape}{rng}{unit}"
 
 
-def number(lo=-INF, hi=INF, unit="", open_lo=False, default=None):
-    return Spec("float", lo, hi, unit, open_lo=open_lo, default=default)
+def number(lo=-INF, hi=INF, unit="", open_lo=False, default=None, optional=False):
+    return Spec("float", lo, hi, unit, open_lo=open_lo, default=default, optional=optional)
+
+
+class OptionalTable(dict):
+    """A scenario table every key of which has a default, left out of the resolved data where a
+    file does not have it (its readers fill in the defaults: `filled`). A block added after the
+    shipped scenario files were written declares its table so: their resolved data stay as they
+    were."""
+
+
+def filled(table: dict | None, spec: dict) -> dict:
+    """A table's values with the defaults of `spec` where the table (or the key) is absent."""
+    table = table or {}
+    out = {}
+    for k, v in spec.items():
+        if isinstance(v, dict):
+            out[k] = filled(table.get(k), v)
+        else:
+            out[k] = table[k] if k in table else v.default
+    return out
 
 
 POS = dict(lo=0.0, open_lo=True)

@@ -43,7 +43,7 @@ import numpy as np
 
 from .analysis import contacts, strikes
 from .body import Body
-from .environment import TERRAIN_FLAT, TERRAIN_STAIRS, surface_height
+from .environment import stairs_args, surface_height
 from .scenario import per_joint
 
 NORMS_FILE = Path(__file__).with_name("data") / "human_gait.toml"
@@ -81,16 +81,14 @@ def toe_heights(body: Body, scenario, qpos: np.ndarray) -> np.ndarray:
     m = body.model
     d = mujoco.MjData(m)
     sites = [m.site(p).id for p in ("toe_r", "toe_l")]
-    st = scenario["ground.stairs"]
-    terrain = TERRAIN_STAIRS if scenario["ground.terrain"] == "stairs" else TERRAIN_FLAT
+    terrain = stairs_args(scenario)
     out = np.empty((len(qpos), 2))
     for k, q in enumerate(qpos):
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
         for s, sid in enumerate(sites):
             x, _, z = d.site_xpos[sid]
-            out[k, s] = z - surface_height(x, terrain, st["start_x"], st["rise"], st["tread"],
-                                           float(st["count"]))
+            out[k, s] = z - surface_height(x, *terrain)
     return out
 
 

@@ -130,7 +130,8 @@ def _compile(scenario: Scenario) -> Body:
                 j.solref_limit = [passive["knee_stop_timeconst"], 1.0]
     if ground["terrain"] == "stairs":
         st = ground["stairs"]
-        environment.add_stairs(spec, st["rise"], st["tread"], st["count"], st["start_x"])
+        environment.add_stairs(spec, st["rise"], st["tread"], st["count"], st["start_x"],
+                               landing=environment.landing_length(st))
     model = spec.compile()
     sensor = {model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)}
     return Body(
@@ -188,14 +189,11 @@ def initial_state(body: Body, scenario: Scenario, rng: np.random.Generator | Non
     d = mujoco.MjData(m)
     d.qpos[:] = qpos
     mujoco.mj_kinematics(m, d)
-    g = scenario["ground"]
-    st = g["stairs"]
-    terrain = environment.TERRAIN_STAIRS if g["terrain"] == "stairs" else environment.TERRAIN_FLAT
+    terrain = environment.stairs_args(scenario)
     gaps = []
     for p in POINTS:
         x, _, z = d.site_xpos[m.site(p).id]
-        h = environment.surface_height(x, terrain, st["start_x"], st["rise"], st["tread"],
-                                       float(st["count"]))
+        h = environment.surface_height(x, *terrain)
         gaps.append(z - h)
     qpos[1] += ini["clearance"] - min(gaps)
     qvel = np.zeros(m.nv)

@@ -2,10 +2,10 @@
 (the blocks' state fields, flat). Adding a block: its module here and its call in loop.step
 (docs/controller_blocks.md)."""
 
-from .. import feedback, gait_state, ground, rhythm, stability, torques
+from .. import adaptation, feedback, gait_state, ground, rhythm, stability, torques
 from . import checks, records
 
-BLOCKS = (rhythm, feedback, gait_state, ground, torques, stability, checks)
+BLOCKS = (rhythm, feedback, gait_state, ground, torques, stability, adaptation, checks)
 
 Params = records.make_params_type(BLOCKS)
 State = records.make_state_type(BLOCKS)

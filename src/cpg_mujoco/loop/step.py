@@ -9,6 +9,7 @@ Each physics step of each simulation:
     stability.brake               braking torque (eq. 4)
     torques.apply                 muscle saturation, ctrl
     feedback.sense                S1..S14
+    adaptation.drive              the environment adaptation's drive, added to S1..S14
     checks.check                  falls and divergence
     record                        every record_interval (loop.trajectory)
     rhythm.update                 one Euler step of eq. 2 with the feedback
@@ -24,7 +25,7 @@ state and this step's signals (docs/controller_blocks.md).
 from numba import njit
 
 from .._kernel import kernel
-from .. import feedback, gait_state, ground, rhythm, stability, torques
+from .. import adaptation, feedback, gait_state, ground, rhythm, stability, torques
 from . import checks
 from .mujoco_api import float_array, mj_step1, mj_step2
 from .sensing import Io, sense, signals
@@ -34,7 +35,7 @@ RUNNING = checks.RUNNING
 
 
 @kernel
-def control(i, io, L, P, S, X):
+def control(i, io, L, P, S, X, dt):
     """Sense and command simulation i at its current state: ground forces, global state, joint
     torques into ctrl, feedback into X.feedback. Returns (status, detail) of the checks."""
     sense(io, L, P.feedback.foot_flat_angle[i], X)
@@ -44,6 +45,7 @@ def control(i, io, L, P, S, X):
     stability.brake(i, P.stability, S, X)
     torques.apply(i, io, P.torques, S)
     feedback.sense(i, P.feedback, S, X)
+    adaptation.drive(i, P.adaptation, S, X, dt)
     return checks.check(i, io, L, P, S, X)
 
 
@@ -60,7 +62,7 @@ def controller_step(i, io, L, P, S, X, R, record_on, dt):
     """The controller's part of one physics step of simulation i, at the state mj_step1 (or the
     caller's own model) has sensed: control, record (every R.every steps), then the state update.
     Returns False, with the status set, if the simulation fell or diverged (it then stops here)."""
-    st, which = control(i, io, L, P, S, X)
+    st, which = control(i, io, L, P, S, X, dt)
     if record_on and S.step[i] % R.every == 0:
         record(i, io, L, S, R)
     if st != RUNNING:

@@ -1,0 +1,204 @@
+"""The environment adaptation controller: the stairs ahead, seen as vision would see them, turned
+into extra drive of the rhythm generator's neurons (docs/stairs.md).
+
+Ni, Hiramatsu & Kato name this subsystem ("needed for motion adapted to the environment such as
+obstacle avoidance and position constraints") but give no equations. The design follows Taga's
+discrete movement generator (Biol. Cybern. 78:9-17, 1998): a system beside the rhythm generator
+that receives the rhythm (here: the swing phase, from foot contact) and the visually sensed
+distance to an obstacle, and sends phase-gated discrete drive to the swing leg's hip and knee
+flexor neurons, which (1) modulates the step length on the approach and (2) lifts the swing limb
+over the obstacle. The step length is set from the sensed distance, step by step, as in de Rugy,
+Taga, Montagne, Buekers & Laurent (Biol. Cybern. 87:141-150, 2002), where the step-length
+regulation is triggered by the time to contact (distance / speed). On stairs each riser is an
+obstacle to clear by rise + margin, and each tread a target for the foot; the stance leg on a
+higher tread pushes the body up (the "pull-up" of stair ascent, McFadyen & Winter, J. Biomech.
+21:733-744, 1988) through extra drive of its hip and knee extensors.
+
+Per leg (0 right, 1 left), with its foot midpoint m = (heel + toe) / 2 and foot length l:
+- at lift-off, the next riser ahead of the toe at distance d; the discrete movement starts when
+  the time to contact d / max(x_cg', v_min) is below `trigger_time` (the stairs are in view);
+- the step it aims at: nominal landing n = m_other + s (s the walker's latest step length, measured
+  at each heel strike), target = landing_target(n, ...) (the nearest tread centre, or the approach
+  or the landing where n already fits there); step error e = target - n;
+- during the first `pulse` s of that swing (the phase gate):
+      hip flexor  += hip_clearance * (rise + margin) + step_gain * e
+      knee flexor += knee_clearance * (rise + margin)
+      ankle flexor += ankle_clearance * (rise + margin)       (dorsiflexion: toe clearance)
+- during the first `push_duration` s of a stance on a tread above the floor (not the landing's
+  far part): hip and knee extensors += push_gain * rise.
+
+Zero effect where it sees no stairs: with `enabled = false` or flat terrain `drive` returns before
+it touches anything; with no stair in view its drive is exactly 0 and nothing is added.
+
+As a block of the step loop (docs/controller_blocks.md): parameters [adaptation] (an optional
+table: files without it resolve as before; every gain defaults to 0, "to be identified"), state
+the drive and each leg's phase, `drive` its one kernel (after feedback.sense, adding to
+X.feedback, the neurons' input S_i of eq. 2).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ._kernel import kernel
+from .environment import landing_length
+from .schema import POS, OptionalTable, Spec, filled
+from .schema import number as _f
+
+NAME = "adaptation"
+
+# This block's table of the scenario (gathered by cpg_mujoco.scenario.schema()). Every key has a
+# default, and the table is left out of the resolved data of files that do not have it.
+SCHEMA = {
+    "adaptation": OptionalTable({
+        "enabled": Spec("bool", default=False),
+        # time to contact with the next riser below which the discrete movement starts (de Rugy
+        # et al. 2002: regulation from time to contact); to be identified
+        "trigger_time": _f(0.0, 10.0, "s", default=1.0),
+        # foot clearance over the riser's edge; to be identified (a few cm in human stair ascent)
+        "margin": _f(0.0, 0.3, "m", default=0.05),
+        # duration of the swing-phase drive after lift-off (Taga 1998: a discrete pulse in the
+        # swing phase); to be identified
+        "pulse": _f(0.0, 2.0, "s", default=0.25),
+        # drive per metre of clearance (rise + margin) to the swing leg's flexor neurons;
+        # to be identified (0: no effect)
+        "hip_clearance": _f(-1e3, 1e3, "per m", default=0.0),
+        "knee_clearance": _f(-1e3, 1e3, "per m", default=0.0),
+        "ankle_clearance": _f(-1e3, 1e3, "per m", default=0.0),
+        # drive per metre of step-length error to the swing hip flexor; to be identified
+        "step_gain": _f(-1e3, 1e3, "per m", default=0.0),
+        # drive per metre of rise to the stance leg's hip and knee extensors; to be identified
+        "push_gain": _f(-1e3, 1e3, "per m", default=0.0),
+        "push_duration": _f(0.0, 2.0, "s", default=0.2),
+    }),
+}
+KEYS = SCHEMA["adaptation"]
+
+# neuron indices (0-based, pair order of rhythm.py: flexor even, extensor odd) per leg
+HIP_FLEX, HIP_EXT = (2, 4), (3, 5)
+KNEE_FLEX, KNEE_EXT = (6, 8), (7, 9)
+ANKLE_FLEX = (10, 12)
+V_MIN = 0.1  # m/s: the speed under which the time to contact is taken at this speed
+
+
+def settings(sc) -> dict:
+    """The scenario's [adaptation] values, defaults filled in where the file has no table."""
+    return filled(sc.data.get("adaptation"), KEYS)
+
+
+class PARAMS(NamedTuple):
+    enabled: np.ndarray  # 1.0 on (and stairs in the scenario), 0.0 off
+    start_x: np.ndarray  # m, the first riser
+    rise: np.ndarray  # m
+    tread: np.ndarray  # m
+    count: np.ndarray  # steps (as a float)
+    landing: np.ndarray  # m
+    trigger_time: np.ndarray  # s
+    margin: np.ndarray  # m
+    pulse: np.ndarray  # s
+    hip_clearance: np.ndarray  # per m
+    knee_clearance: np.ndarray  # per m
+    ankle_clearance: np.ndarray  # per m
+    step_gain: np.ndarray  # per m
+    push_gain: np.ndarray  # per m
+    push_duration: np.ndarray  # s
+
+
+STATE = ("adapt_drive", "adapt_leg", "adapt_step")
+# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 4) per leg: was on
+# the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
+# error of this swing (m); adapt_step: the latest measured step length (m, 0 before the first)
+
+
+def pack(sc, body) -> PARAMS:
+    a, st = settings(sc), sc["ground.stairs"]
+    on = a["enabled"] and sc["ground.terrain"] == "stairs"
+    return PARAMS(float(on), st["start_x"], st["rise"], st["tread"], float(st["count"]),
+                  landing_length(st), a["trigger_time"], a["margin"], a["pulse"],
+                  a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
+                  a["push_gain"], a["push_duration"])
+
+
+def initial(sc) -> dict:
+    return dict(adapt_drive=np.zeros(14), adapt_leg=np.zeros((2, 4)),
+                adapt_step=np.float64(0.0))
+
+
+@njit(cache=True)
+def next_riser(x, start_x, tread, count):
+    """x of the first riser ahead of x (inf past the last one)."""
+    if x < start_x:
+        return start_x
+    k = math.floor((x - start_x) / tread) + 1.0
+    if k > count - 1.0:
+        return math.inf
+    return start_x + k * tread
+
+
+@njit(cache=True)
+def landing_target(nominal, foot, start_x, tread, count, margin):
+    """Where the swing foot's midpoint should land, from its nominal landing point: unchanged
+    where the whole foot (with `margin` to the edges) fits on the approach or on the landing;
+    else the nearest of the tread centres, the last spot before the first riser and the first
+    spot on the landing."""
+    before = start_x - 0.5 * foot - margin
+    top = start_x + (count - 1.0) * tread + 0.5 * foot + margin
+    if nominal <= before or nominal >= top:
+        return nominal
+    best = before
+    if top - nominal < nominal - best:
+        best = top
+    for k in range(1, int(count)):
+        c = start_x + (k - 0.5) * tread
+        if abs(c - nominal) < abs(best - nominal):
+            best = c
+    return best
+
+
+@kernel
+def drive(i, P, S, X, dt):
+    """The drive of simulation i into S.adapt_drive, added to X.feedback (after feedback.sense)."""
+    if P.enabled[i] <= 0.0:
+        return
+    d, legs = S.adapt_drive[i], S.adapt_leg[i]
+    for k in range(d.shape[0]):
+        d[k] = 0.0
+    c = P.rise[i] + P.margin[i]
+    last_riser = P.start_x[i] + (P.count[i] - 1.0) * P.tread[i]
+    for leg in range(2):
+        g = legs[leg]
+        on = X.on[leg] != 0
+        mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
+        other = 1 - leg
+        if on and g[0] == 0.0:  # touch-down: the step just made
+            step = mid - 0.5 * (X.heel_x[other] + X.toe_x[other])
+            if step > 0.0:
+                S.adapt_step[i] = step
+            g[1] = 0.0
+        elif not on and g[0] != 0.0:  # lift-off: the discrete movement may start
+            g[1] = 0.0
+            ahead = next_riser(X.toe_x[leg], P.start_x[i], P.tread[i], P.count[i]) - X.toe_x[leg]
+            g[2] = 1.0 if ahead < P.trigger_time[i] * max(X.cog_v[0], V_MIN) else 0.0
+            g[3] = 0.0
+            if S.adapt_step[i] > 0.0:
+                nominal = 0.5 * (X.heel_x[other] + X.toe_x[other]) + S.adapt_step[i]
+                foot = X.toe_x[leg] - X.heel_x[leg]
+                g[3] = landing_target(nominal, foot, P.start_x[i], P.tread[i], P.count[i],
+                                      P.margin[i]) - nominal
+        else:
+            g[1] += dt
+        g[0] = 1.0 if on else 0.0
+        if not on and g[2] != 0.0 and g[1] < P.pulse[i]:
+            d[HIP_FLEX[leg]] += P.hip_clearance[i] * c + P.step_gain[i] * g[3]
+            d[KNEE_FLEX[leg]] += P.knee_clearance[i] * c
+            d[ANKLE_FLEX[leg]] += P.ankle_clearance[i] * c
+        if (on and g[1] < P.push_duration[i] and mid > P.start_x[i]
+                and mid < last_riser + P.tread[i]):
+            d[HIP_EXT[leg]] += P.push_gain[i] * P.rise[i]
+            d[KNEE_EXT[leg]] += P.push_gain[i] * P.rise[i]
+    for k in range(d.shape[0]):
+        X.feedback[k] += d[k]
