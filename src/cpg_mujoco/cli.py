@@ -285,6 +285,10 @@ def _report_gait(sc, traj, metrics, run) -> None:
               f"{100 * act['brake_on_fraction']:.0f}%, clipped by the ankle ceiling "
               f"{100 * act['brake_clipped_fraction']:.0f}% of that")
     print(format_table(m["scorecard"]))
+    if "stairs" in m:
+        from .stairs import format_report
+
+        print(format_report(m["stairs"], m["scorecard_stairs"]))
     figure(traj, body, sc, run / "scorecard.png", m["scorecard"]["skip"], card=m["scorecard"])
 
 

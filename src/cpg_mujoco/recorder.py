@@ -23,7 +23,7 @@ import mujoco
 import numpy as np
 
 from . import __version__
-from . import scorecard
+from . import scorecard, stairs
 from ._proc import pid_alive
 from .analysis import gait_metrics, stability_activity
 from .loop import Simulation, trajectory
@@ -199,7 +199,9 @@ def _panels(body, traj, folder, title, sc):
 def run_metrics(sc, body, traj: dict, outcome) -> dict:
     """metrics.json's content: the gait metrics of the whole run, the steady-state stride period
     (strides after STEADY_AFTER s), the isolated rhythm generator and the ratio of the walking
-    period to its intrinsic period, the gait scorecard and the stability controller's activity."""
+    period to its intrinsic period, the gait scorecard and the stability controller's activity; on
+    stairs also the landing metric (`stairs`) and the stair-ascent scorecard (`scorecard_stairs`,
+    cpg_mujoco.stairs)."""
     metrics = gait_metrics(traj, outcome)
     steady = gait_metrics(traj, outcome, skip=STEADY_AFTER)
     metrics.update(
@@ -216,6 +218,9 @@ def run_metrics(sc, body, traj: dict, outcome) -> dict:
     metrics["scorecard"] = scorecard.evaluate(traj, body, sc, SCORECARD_SKIP)
     metrics["effort"] = scorecard.effort(traj, SCORECARD_SKIP)
     metrics["stability_activity"] = stability_activity(traj, sc, STEADY_AFTER)
+    if sc["ground.terrain"] == "stairs":  # flat runs' metrics stay as they were
+        metrics["stairs"] = stairs.metrics(traj, body, sc)
+        metrics["scorecard_stairs"] = stairs.evaluate(traj, body, sc)
     return metrics
 
 

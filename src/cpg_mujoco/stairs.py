@@ -1,0 +1,176 @@
+"""Stair runs: where each foot lands (the landing metric) and the stair-ascent scorecard.
+
+Landings. At each heel strike (analysis.strikes of the contact states) the foot's heel point, toe
+point and centre of mass are put on the terrain: step index 0 the approach, 1..count-1 the
+treads, count the landing, -1 past the landing's end. A landing on the stairs (any of the three
+at an index >= 1) is bad when the three are not on one step: the foot's COM is not over the
+tread the foot stands on, or its heel or toe reaches past a tread's edge (docs/stairs.md).
+
+metrics.json's `stairs` section (stairs runs only): landings on the stairs, bad landings, the
+highest step a foot landed on (steps climbed), whether a foot reached the landing and how far the
+COG walked on it.
+
+The stairs scorecard (data/human_stairs.toml): peak hip flexion, peak knee flexion and stance
+fraction of the strides whose heel strike lands on a tread (steps 1..count-1), both legs, the
+worse leg judged, as the flat scorecard does (cpg_mujoco.scorecard).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from functools import cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from .analysis import contacts, strikes
+from .environment import landing_end, stairs_args
+
+NORMS_FILE = Path(__file__).with_name("data") / "human_stairs.toml"
+
+
+@cache
+def norms() -> dict:
+    return tomllib.loads(NORMS_FILE.read_text())
+
+
+def step_index(x, start_x: float, tread: float, count: int, landing: float) -> np.ndarray:
+    """The step under x: 0 approach, 1..count-1 treads, count the landing, -1 past its end."""
+    x = np.asarray(x, float)
+    k = np.clip(np.floor((x - start_x) / tread) + 1, 0, count)
+    k = np.where(x < start_x, 0, k)
+    return np.where(x >= landing_end(start_x, tread, count, landing), -1, k).astype(np.int64)
+
+
+def landings(heel_x, com_x, toe_x, start_x, tread, count, landing) -> dict:
+    """The landing metric of heel strikes (arrays of the heel, foot COM and toe x at each)."""
+    ks = [step_index(v, start_x, tread, count, landing) for v in (heel_x, com_x, toe_x)]
+    heel, com, toe = ks
+    on_stairs = (heel >= 1) | (com >= 1) | (toe >= 1) | (heel < 0) | (com < 0) | (toe < 0)
+    bad = on_stairs & ((heel != com) | (toe != com))
+    good_steps = com[on_stairs & ~bad]
+    return dict(landings_on_stairs=int(on_stairs.sum()), bad_landings=int(bad.sum()),
+                bad_indices=[int(i) for i in np.flatnonzero(bad)],
+                steps_climbed=int(min(com[on_stairs].max(initial=0), count)) if len(com) else 0,
+                good_landing_steps=[int(k) for k in good_steps],
+                reached_landing=bool((com == count).any()))
+
+
+def foot_points(body, qpos: np.ndarray, idx) -> np.ndarray:
+    """(len(idx), 2 legs, 3) x of the heel, foot COM and toe at the samples idx."""
+    m = body.model
+    d = mujoco.MjData(m)
+    sites = [(m.site(f"heel_{s}").id, m.body(f"foot_{s}").id, m.site(f"toe_{s}").id)
+             for s in "rl"]
+    out = np.empty((len(idx), 2, 3))
+    for n, k in enumerate(idx):
+        d.qpos[:] = qpos[k]
+        mujoco.mj_kinematics(m, d)
+        for leg, (h, f, t) in enumerate(sites):
+            out[n, leg] = d.site_xpos[h][0], d.xipos[f][0], d.site_xpos[t][0]
+    return out
+
+
+def _strikes(traj):
+    t = traj["time"]
+    return [strikes(on, t) for on in contacts(traj["global_state"])]
+
+
+def metrics(traj: dict, body, scenario) -> dict | None:
+    """metrics.json's `stairs` section (None on flat terrain)."""
+    if scenario["ground.terrain"] != "stairs":
+        return None
+    _, start, _, tread, count, landing = stairs_args(scenario)
+    count = int(count)
+    heel, com, toe = [], [], []
+    for leg, idx in enumerate(_strikes(traj)):
+        p = foot_points(body, traj["qpos"], idx)
+        heel += list(p[:, leg, 0])
+        com += list(p[:, leg, 1])
+        toe += list(p[:, leg, 2])
+    out = landings(np.array(heel), np.array(com), np.array(toe), start, tread, count, landing)
+    x = traj["cog"][:, 0] if len(traj["time"]) else np.zeros(1)
+    top = start + (count - 1) * tread
+    out["landing_walked"] = float(max(0.0, min(x.max(), top + landing) - top)) if out[
+        "reached_landing"] else 0.0
+    out["landing_length"] = landing
+    return out
+
+
+def measure(traj: dict, body, scenario) -> dict:
+    """The stairs features (None where not measurable) and the strides they came from."""
+    out: dict = {f: None for f in norms()["features"]}
+    _, start, _, tread, count, landing = stairs_args(scenario)
+    t = traj["time"]
+    if len(t) < 2:
+        return {**out, "strides": 0, "legs": {}}
+    jq = np.asarray(body.joint_qpos, np.int64)
+    q = np.degrees(traj["qpos"][:, jq])
+    ons = contacts(traj["global_state"])
+    legs, strides = {}, 0
+    for leg, idx in enumerate(_strikes(traj)):
+        if len(idx) < 2:
+            continue
+        com = foot_points(body, traj["qpos"], idx)[:, leg, 1]
+        k = step_index(com, start, tread, int(count), landing)
+        rows = {f: [] for f in out}
+        for n in range(len(idx) - 1):
+            if not 1 <= k[n] <= count - 1:
+                continue
+            s = slice(idx[n], idx[n + 1])
+            rows["peak_hip_flexion"].append(q[s, 1 + leg].max())
+            rows["peak_knee_flexion"].append(q[s, 3 + leg].max())
+            rows["stance_fraction"].append(ons[leg][s].mean())
+        strides += len(rows["stance_fraction"])
+        legs["right" if leg == 0 else "left"] = {f: float(np.mean(v)) for f, v in rows.items() if v}
+    feats = norms()["features"]
+    for f in out:
+        vals = [lg[f] for lg in legs.values() if f in lg]
+        if len(vals) < 2:
+            continue
+        lo, hi = feats[f]["range"]
+        worst = max(vals, key=lambda v: max(lo - v, v - hi))
+        out[f] = worst if max(lo - worst, worst - hi) > 0 else float(np.mean(vals))
+    return {**out, "strides": strides, "legs": legs}
+
+
+def evaluate(traj: dict, body, scenario) -> dict | None:
+    """The stairs scorecard (None on flat terrain): each feature's value, range, human value,
+    source and pass/fail, over the strides that land on a tread."""
+    if scenario["ground.terrain"] != "stairs":
+        return None
+    raw = measure(traj, body, scenario)
+    rows = {}
+    for f, spec in norms()["features"].items():
+        v = raw[f]
+        lo, hi = spec["range"]
+        rows[f] = dict(label=spec["label"], unit=spec["unit"], value=v, range=[lo, hi],
+                       human=spec["human"], source=spec["source"],
+                       passed=None if v is None else bool(lo - 1e-12 <= v <= hi + 1e-12))
+    passed = [r["passed"] for r in rows.values()]
+    return dict(features=rows, strides=raw["strides"], legs=raw["legs"],
+                passed=sum(p is True for p in passed), failed=sum(p is False for p in passed),
+                unmeasured=sum(p is None for p in passed))
+
+
+def format_report(section: dict | None, card: dict | None) -> str:
+    """The stairs lines `cpg-walk analyze` prints."""
+    if section is None:
+        return ""
+    lines = [f"stairs: {section['steps_climbed']} steps climbed, landing "
+             + ("reached, " + f"{section['landing_walked']:.2f} of {section['landing_length']:g}"
+                " m walked on it" if section["reached_landing"] else "not reached")
+             + f"; {section['bad_landings']} bad landings of {section['landings_on_stairs']} on "
+             "the stairs"]
+    if card is not None:
+        lines.append(f"stairs scorecard ({card['strides']} strides on treads): "
+                     f"{card['passed']} pass, {card['failed']} fail, {card['unmeasured']} "
+                     "unmeasured")
+        for r in card["features"].values():
+            v = "-" if r["value"] is None or math.isnan(r["value"]) else f"{r['value']:.3g}"
+            mark = {True: "ok", False: "FAIL", None: "n/a"}[r["passed"]]
+            lines.append(f"  {r['label']:<36} {v:>7} {r['unit']:<13} range {r['range']}"
+                         f"  {mark}  human {r['human']} ({r['source']})")
+    return "\n".join(lines)

@@ -1,0 +1,131 @@
+"""Stairs (issue 9's infrastructure): the geometry with its landing, the environment adaptation
+block (cpg_mujoco.adaptation) and the landing metric and stairs scorecard (cpg_mujoco.stairs)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cpg_mujoco import adaptation, environment, scenario, stairs
+from conftest import ROOT
+
+STAIRS = ROOT / "scenarios" / "stairs.toml"
+FLAT = ROOT / "scenarios" / "flat_walk.toml"
+
+
+def test_stairs_scenario_is_a_building_stair_on_the_flat_walk():
+    sc, flat = scenario.load(STAIRS), scenario.load(FLAT)
+    st = sc["ground.stairs"]
+    assert (st["rise"], st["tread"], st["count"], st["start_x"], st["landing"]) == (
+        0.17, 0.28, 10, 3.0, 5.0)
+    for key in ("body", "neurons", "feedback", "torques", "stability"):
+        assert sc[key] == flat[key], key
+    off = scenario.load(ROOT / "scenarios" / "stairs_no_stability.toml")
+    assert not off["stability.enabled"] and off["adaptation"] == sc["adaptation"]
+
+
+def test_older_files_resolve_without_the_optional_keys():
+    flat = scenario.load(FLAT)
+    assert "adaptation" not in flat.data and "landing" not in flat["ground.stairs"]
+    assert adaptation.settings(flat)["enabled"] is False
+    assert environment.landing_length(flat["ground.stairs"]) == environment.LANDING_LENGTH
+
+
+def test_surface_height_ends_with_the_landing():
+    h = lambda x: environment.surface_height(x, 1, 3.0, 0.17, 0.28, 10.0, 5.0)  # noqa: E731
+    assert h(2.99) == 0.0 and h(3.01) == pytest.approx(0.17)
+    top = 3.0 + 9 * 0.28
+    assert h(top + 0.01) == pytest.approx(1.7) and h(top + 4.99) == pytest.approx(1.7)
+    assert h(top + 5.01) == 0.0
+    assert environment.surface_height(50.0, 1, 0.3, 0.15, 0.3, 4.0) == pytest.approx(0.60)
+
+
+def test_mujoco_geometry_has_the_landing_length():
+    from cpg_mujoco.body import build_model
+
+    m = build_model(scenario.load(STAIRS)).model
+    top = m.geom("stair_10")
+    assert 2 * m.geom_size[top.id][0] == pytest.approx(5.0)
+    assert 2 * m.geom_size[m.geom("stair_3").id][2] == pytest.approx(3 * 0.17)
+
+
+def test_landing_target_aims_at_tread_centres():
+    f = adaptation.landing_target
+    assert f(1.0, 0.25, 3.0, 0.28, 10.0, 0.02) == 1.0  # fits on the approach
+    assert f(3.30, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(3.0 + 1.5 * 0.28)
+    assert f(3.2, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(3.14)
+    assert f(7.0, 0.25, 3.0, 0.28, 10.0, 0.02) == 7.0  # on the landing
+    assert adaptation.next_riser(3.1, 3.0, 0.28, 10.0) == pytest.approx(3.28)
+    assert adaptation.next_riser(1.0, 3.0, 0.28, 10.0) == 3.0
+    assert math.isinf(adaptation.next_riser(6.0, 3.0, 0.28, 10.0))
+
+
+def _block(**kw):
+    sc = scenario.load(STAIRS).with_overrides({f"adaptation.{k}": v for k, v in kw.items()})
+    P = adaptation.PARAMS(*(np.atleast_1d(np.asarray(v, float)) for v in adaptation.pack(sc, None)))
+    init = adaptation.initial(sc)
+    S = type("S", (), {k: np.asarray(v)[None] for k, v in init.items()})
+    X = type("X", (), dict(on=np.array([1, 1, 0]), heel_x=np.array([2.5, 2.0]),
+                           toe_x=np.array([2.75, 2.25]), cog_v=np.array([1.0, 0.0]),
+                           feedback=np.zeros(14)))
+    return P, S, X
+
+
+def _step(P, S, X, dt=0.001):
+    """One step of the kernel; X.feedback as feedback.sense leaves it (here 0)."""
+    X.feedback[:] = 0.0
+    getattr(adaptation.drive, "py_func", adaptation.drive)(0, P, S, X, dt)
+
+
+def test_swing_drive_is_phase_gated_and_seen_only_near_the_stairs():
+    P, S, X = _block(hip_clearance=10.0, knee_clearance=20.0, pulse=0.01)
+    _step(P, S, X)  # both feet down: the step length is measured, no drive
+    assert not X.feedback.any()
+    X.on[1] = 0  # the left foot lifts off, 0.75 m before the first riser at 1 m/s: in view
+    _step(P, S, X)
+    c = 0.17 + 0.05
+    assert X.feedback[4] == pytest.approx(10.0 * c) and X.feedback[8] == pytest.approx(20.0 * c)
+    assert X.feedback[[2, 6, 3, 5, 7, 9]].tolist() == [0.0] * 6
+    for _ in range(20):  # past the pulse: nothing
+        _step(P, S, X)
+    assert not X.feedback.any()
+
+
+def test_no_effect_when_disabled_or_far_or_flat():
+    P, S, X = _block(hip_clearance=10.0, knee_clearance=20.0, enabled=False)
+    _step(P, S, X)
+    X.on[1] = 0
+    _step(P, S, X)
+    assert not X.feedback.any() and not S.adapt_drive.any()
+    P, S, X = _block(hip_clearance=10.0, trigger_time=0.1)  # riser 0.75 m ahead: not yet
+    _step(P, S, X)
+    X.on[1] = 0
+    _step(P, S, X)
+    assert not X.feedback.any()
+    flat = scenario.load(FLAT)
+    assert adaptation.pack(flat, None).enabled == 0.0
+
+
+def test_landing_metric_on_synthetic_strikes():
+    # treads from 3.0, 0.28 deep, 10 steps, 5 m landing; foot 0.25 m
+    heel = np.array([2.5, 3.30, 3.56, 3.80, 5.60, 6.0])
+    toe = heel + 0.25
+    com = heel + 0.12
+    m = stairs.landings(heel, com, toe, 3.0, 0.28, 10, 5.0)
+    # 2.5: approach, fine; 3.30-3.55: tread 2, fine; 3.56-3.81: tread 3 (3.56..3.84), fine;
+    # 3.80-4.05: heel on tread 3, toe on tread 4: bad; 5.60: landing (from 5.52): fine
+    assert m["landings_on_stairs"] == 5 and m["bad_landings"] == 1 and m["bad_indices"] == [3]
+    assert m["steps_climbed"] == 10 and m["reached_landing"]
+    none = stairs.landings(np.array([1.0]), np.array([1.1]), np.array([1.25]), 3.0, 0.28, 10, 5.0)
+    assert none == dict(landings_on_stairs=0, bad_landings=0, bad_indices=[], steps_climbed=0,
+                        good_landing_steps=[], reached_landing=False)
+    k = stairs.step_index([2.9, 3.0, 5.51, 5.53, 10.6], 3.0, 0.28, 10, 5.0)
+    assert k.tolist() == [0, 1, 9, 10, -1]
+
+
+def test_stairs_sections_only_on_stairs_runs():
+    flat = scenario.load(FLAT)
+    assert stairs.metrics({}, None, flat) is None and stairs.evaluate({}, None, flat) is None
+    assert stairs.format_report(None, None) == ""
+    assert set(stairs.norms()["features"]) == {"peak_hip_flexion", "peak_knee_flexion",
+                                                "stance_fraction"}
