@@ -184,18 +184,24 @@ def measure(traj: dict, body: Body, scenario, skip: float = 5.0) -> dict:
 def evaluate(traj: dict, body: Body, scenario, skip: float = 5.0) -> dict:
     """The scorecard: for each feature its value, range, human value, source and pass/fail."""
     raw = measure(traj, body, scenario, skip)
+    return dict(judge(raw, norms()["features"]), skip=skip, strides=raw["strides"],
+                legs=raw["legs"],
+                torque_at_ceiling_per_joint=raw.get("torque_at_ceiling_per_joint"))
+
+
+def judge(raw: dict, features: dict) -> dict:
+    """Each feature's row (value, range, human value, source, pass/fail) and the counts: the
+    scorecard's judgement of measured values, shared with the stairs scorecard."""
     rows = {}
-    for f, spec in norms()["features"].items():
+    for f, spec in features.items():
         v = raw[f]
         lo, hi = spec["range"]
         rows[f] = dict(label=spec["label"], unit=spec["unit"], value=v, range=[lo, hi],
                        human=spec["human"], source=spec["source"],
                        passed=None if v is None else bool(lo - 1e-12 <= v <= hi + 1e-12))
     passed = [r["passed"] for r in rows.values()]
-    return dict(features=rows, skip=skip, strides=raw["strides"], legs=raw["legs"],
-                torque_at_ceiling_per_joint=raw.get("torque_at_ceiling_per_joint"),
-                passed=sum(p is True for p in passed), failed=sum(p is False for p in passed),
-                unmeasured=sum(p is None for p in passed))
+    return dict(features=rows, passed=sum(p is True for p in passed),
+                failed=sum(p is False for p in passed), unmeasured=sum(p is None for p in passed))
 
 
 def penalty(card: dict, cap: float = 3.0) -> float:

@@ -27,6 +27,7 @@ import numpy as np
 
 from .analysis import contacts, strikes
 from .environment import landing_end, stairs_args
+from .scorecard import judge
 
 NORMS_FILE = Path(__file__).with_name("data") / "human_stairs.toml"
 
@@ -142,17 +143,7 @@ def evaluate(traj: dict, body, scenario) -> dict | None:
     if scenario["ground.terrain"] != "stairs":
         return None
     raw = measure(traj, body, scenario)
-    rows = {}
-    for f, spec in norms()["features"].items():
-        v = raw[f]
-        lo, hi = spec["range"]
-        rows[f] = dict(label=spec["label"], unit=spec["unit"], value=v, range=[lo, hi],
-                       human=spec["human"], source=spec["source"],
-                       passed=None if v is None else bool(lo - 1e-12 <= v <= hi + 1e-12))
-    passed = [r["passed"] for r in rows.values()]
-    return dict(features=rows, strides=raw["strides"], legs=raw["legs"],
-                passed=sum(p is True for p in passed), failed=sum(p is False for p in passed),
-                unmeasured=sum(p is None for p in passed))
+    return dict(judge(raw, norms()["features"]), strides=raw["strides"], legs=raw["legs"])
 
 
 def format_report(section: dict | None, card: dict | None) -> str:
