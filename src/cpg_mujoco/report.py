@@ -24,7 +24,7 @@ CLAIMS = [
     ("stairs, without the stability controller: falls after about 2 m", "Fig. 5, sec. 4",
      "fall distance", (1.0, 4.0)),
     ("stairs, with the stability controller: climbs without falling", "Fig. 6, sec. 4",
-     "walked the whole run", None),
+     "no fall, every step climbed and the landing reached", None),
 ]
 
 
@@ -65,10 +65,14 @@ def claims(r: dict) -> list[dict]:
                    f"fell at {so['fall_time']:.2f} s after {so['distance']:.2f} m" if so["fell"]
                    else f"did not fall ({so['distance']:.1f} m)")
         else:
-            ok = sw is not None and not sw["fell"]
+            st = (sw or {}).get("stairs") or {}
+            ok = sw is not None and not sw["fell"] and bool(st.get("reached_landing"))
             got = ("not run" if sw is None else
                    f"fell at {sw['fall_time']:.2f} s after {sw['distance']:.2f} m" if sw["fell"]
                    else f"walked {sw['distance']:.1f} m in {sw['duration']:.0f} s")
+            if st:
+                got += (f"; {st.get('steps_climbed', 0)} steps climbed, "
+                        f"{st.get('bad_landings', 0)} bad landings")
         rows.append({"claim": claim, "where": where, "measured": what,
                      "band": list(band) if band else None,
                      "result": got, "passed": bool(ok)})

@@ -170,8 +170,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     say("stairs with the stability controller")
     r["stairs_with"] = _bundle(out, "stairs_with", stairs, cfg["stairs_duration"], log)
     say("stairs without it")
-    r["stairs_without"] = _bundle(out, "stairs_without",
-                                  stairs.with_overrides({"stability.enabled": False}),
+    r["stairs_without"] = _bundle(out, "stairs_without", _scenario("stairs_no_stability"),
                                   cfg["stairs_duration"], log)
     _figure(out, ("stairs_without", "stairs_with"), out / "fig5_6_stairs.png")
     say("report")
