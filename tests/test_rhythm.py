@@ -103,12 +103,23 @@ def test_isolated_period_is_the_lone_pair_period():
 
 
 def test_a_network_whose_hips_sit_still_does_not_count_as_oscillating():
-    # flat_walk.toml: its trunk pair oscillates on its own, its hip pairs sit at a fixed point
-    # (hip tau > tau', strong left-right inhibition): not a rhythm generator for the legs.
+    # identified/human_pair.toml (the previous flat pair): its trunk pair oscillates on its own,
+    # its hip pairs sit at a fixed point (hip tau > tau', strong left-right inhibition): not a
+    # rhythm generator for the legs.
+    from conftest import ROOT
+    from cpg_mujoco import scenario
+    from cpg_mujoco.rhythm import scenario_behaviour
+
+    net = scenario_behaviour(scenario.load(ROOT / "scenarios" / "identified" / "human_pair.toml"))
+    assert net["pair_oscillates"][0] and not any(net["pair_oscillates"][1:3])
+    assert not net["oscillates"] and net["period"] is None
+
+
+def test_flat_walks_rhythm_generator_oscillates_at_the_hips():
+    # flat_walk.toml (stage D): both hip pairs oscillate on their own, without feedback or body.
     from conftest import FLAT_WALK
     from cpg_mujoco import scenario
     from cpg_mujoco.rhythm import scenario_behaviour
 
     net = scenario_behaviour(scenario.load(FLAT_WALK))
-    assert net["pair_oscillates"][0] and not any(net["pair_oscillates"][1:3])
-    assert not net["oscillates"] and net["period"] is None
+    assert all(net["pair_oscillates"][1:3]) and net["oscillates"] and 2.0 < net["period"] < 3.0
