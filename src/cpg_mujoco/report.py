@@ -22,7 +22,7 @@ CLAIMS = [
     ("flat: tau_s is adapted by eq. 5 (Fig. 4(d) shows it changing)", "Fig. 4(d), eq. 5",
      "after 10 s: tau_s at a clip < 10% of the time and eq. 5 changes it", None),
     ("stairs, without the stability controller: falls after about 2 m", "Fig. 5, sec. 4",
-     "fall distance", (1.0, 4.0)),
+     "fall distance, where the walk with the controller climbs", (1.0, 4.0)),
     ("stairs, with the stability controller: climbs without falling", "Fig. 6, sec. 4",
      "no fall, every step climbed and the landing reached", None),
 ]
@@ -60,10 +60,14 @@ def claims(r: dict) -> list[dict]:
                    f"tau_s {act['tau_s_min']:.1f}..{act['tau_s_max']:.1f} N m, at a clip "
                    f"{100 * clip:.0f}%, eq. 5 acts {ch:.2f} times/s")
         elif claim.startswith("stairs, without"):
-            ok = so is not None and so["fell"] and _in(so["distance"], band)
+            climbed = sw is not None and not sw["fell"] and bool((sw.get("stairs") or {}).get(
+                "reached_landing"))
+            ok = so is not None and so["fell"] and _in(so["distance"], band) and climbed
             got = ("not run" if so is None else
                    f"fell at {so['fall_time']:.2f} s after {so['distance']:.2f} m" if so["fell"]
                    else f"did not fall ({so['distance']:.1f} m)")
+            if so is not None and not climbed:
+                got += "; no contrast: the walk with the controller does not climb either"
         else:
             st = (sw or {}).get("stairs") or {}
             ok = sw is not None and not sw["fell"] and bool(st.get("reached_landing"))
