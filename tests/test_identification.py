@@ -174,3 +174,20 @@ def test_start_seed_moves_the_searched_starts(flat):
     assert s == pytest.approx(np.mean(singles)) and s != s0
     with pytest.raises(ValueError, match="objective.start_seed"):
         Objective.from_table({"start_seed": -1})
+
+
+def test_fine_timestep_adds_each_start_at_the_finer_step(flat):
+    """fine_timestep: the score is the mean over the starts at the scenario's dt and at the finer
+    one (controller on), the finer runs' terms reported as on_fine."""
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import Objective
+
+    base = dict(duration=0.2, starts=2, start_sigma=0.05)
+    (s, terms), = evaluate_chunk([flat], Objective(fine_timestep=2.5e-4, **base))
+    (s0, _), = evaluate_chunk([flat], Objective(**base))
+    fine = flat.with_overrides({"simulation.timestep": 2.5e-4})
+    (s1, _), = evaluate_chunk([fine], Objective(**base))
+    assert s == pytest.approx((s0 + s1) / 2)
+    assert all("on_fine" in t for t in terms["starts"])
+    with pytest.raises(ValueError, match="objective.fine_timestep"):
+        Objective.from_table({"fine_timestep": 0.5})

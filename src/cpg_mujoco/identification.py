@@ -236,6 +236,11 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
         seeds += seeds
     sim = Simulation(runs, seeds=seeds)
     sim.run(objective.duration)
+    fine = None
+    if objective.fine_timestep > 0:  # the same starts, controller on, at a finer time step
+        fine = Simulation([sc.with_overrides({"simulation.timestep": objective.fine_timestep})
+                           for sc in runs[:n_on]], seeds=seeds[:n_on])
+        fine.run(objective.duration)
     for n, c in enumerate(kept):
         scores, terms = [], []
         for j in range(n * k, (n + 1) * k):
@@ -243,6 +248,10 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
             off = walk_terms(sim, j + n_on, objective) if objective.pair else None
             scores.append(score(objective, on, off))
             terms.append(dict(on=on, off=off))
+            if fine is not None:
+                on_fine = walk_terms(fine, j, objective)
+                scores.append(score(objective, on_fine, None))
+                terms[-1]["on_fine"] = on_fine
         out[c] = (float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms})
     return out
 

@@ -26,6 +26,11 @@ With `starts = K` > 1 every candidate walks from K starts, perturbed with `start
 the search's starts apart from the ones a gait is judged on), and its score is the mean over them:
 the search then prefers gaits with a basin of attraction over lucky single walks.
 
+With `fine_timestep` > 0 (s) every start is also walked, with the controller on, at that finer
+simulation.timestep, and its score joins the mean (the pair term comes from the scenario's own
+step): a gait whose walk holds only at the scenario's dt is not yet a property of the model
+(docs/timestep.md). The finer step must divide the scenario's simulation.record_interval.
+
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
     - w_scorecard * P      P = sum over the gait scorecard's features (cpg_mujoco.scorecard) of
@@ -74,6 +79,7 @@ class Objective:
     starts: int = 1
     start_sigma: float = 0.0
     start_seed: int = 0
+    fine_timestep: float = 0.0
     stance: float = 0.0
     target_stance: float = 0.6
     scorecard: float = 0.0
@@ -108,6 +114,9 @@ class Objective:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
         if obj.duration <= 0:
             raise ValueError("objective.duration: must be > 0 s")
+        if obj.fine_timestep and not 1e-5 <= obj.fine_timestep <= 0.01:
+            raise ValueError(f"objective.fine_timestep: {obj.fine_timestep!r} is out of range; "
+                             "allowed: 0 (off) or [1e-5, 0.01] s")
         if obj.effort_reference <= 0:
             raise ValueError("objective.effort_reference: must be > 0")
         return obj
