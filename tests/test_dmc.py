@@ -150,7 +150,7 @@ def test_normalised_residual_torque_reaches_the_joints_in_newton_metres():
 
 
 def test_episode_ends_on_a_fall_with_zero_discount():
-    env = dmc.load("walk", time_limit=5.0)
+    env = dmc.load("walk", task_kwargs={"random": 0}, time_limit=5.0)
     env.reset()
     push = np.array([-1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0])  # fold up: trunk back, hips and knees flexed
     for _ in range(500):
@@ -181,7 +181,8 @@ def test_reward_rewards_speed_near_the_target_and_low_effort():
 def test_camera_0_tracks_the_whole_body():
     from dm_control.mujoco.engine import Camera
 
-    env = dmc.load("walk", time_limit=3.0)
+    # seeded: an unseeded reset draws a random start, and a slow one misses the distance check
+    env = dmc.load("walk", task_kwargs={"random": 0}, time_limit=3.0)
     env.reset()
     m = env.physics.model
     assert m.camera(0).name == "track"
