@@ -33,9 +33,20 @@ PNG = {"compress_level": 1}  # zlib level: 3x faster than PIL's 6, files about 1
 PHASE_STEP = 0.01  # s between points of a phase portrait (the same picture as every 2 ms sample)
 
 
+HEAD_TOP = 0.61  # m above the lumbar joint: top of the head of models/biped_planar.xml
+
+
+def has_trunk(model) -> bool:
+    """False for a body whose HAT is a point mass at the hip (Taga's 1991 five-link walker,
+    models/taga1991_five_link.xml: its "hat" body is a 1 mg placeholder)."""
+    return bool(model.body_mass[model.body("hat").id] > 1e-3)
+
+
 def stick_points(body: Body, qpos: np.ndarray) -> dict:
-    """Joint positions (x, z) for a set of frames: head top, lumbar, hip, knee, ankle, heel, toe."""
+    """Joint positions (x, z) for a set of frames: head top, lumbar, hip, knee, ankle, heel, toe
+    (without a trunk, the head top and lumbar are the hip)."""
     m = body.model
+    top = HEAD_TOP if has_trunk(m) else 0.0
     d = mujoco.MjData(m)
     out = {k: [] for k in ("top", "lumbar", "hip_r", "hip_l", "knee_r", "knee_l", "ankle_r",
                            "ankle_l", "heel_r", "heel_l", "toe_r", "toe_l")}
@@ -47,7 +58,7 @@ def stick_points(body: Body, qpos: np.ndarray) -> dict:
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
         up = d.xmat[hat].reshape(3, 3)[:, 2]
-        out["top"].append((d.xpos[hat] + 0.61 * up)[[0, 2]])
+        out["top"].append((d.xpos[hat] + top * up)[[0, 2]])
         out["lumbar"].append(d.xpos[hat][[0, 2]].copy())
         for k, i in ids.items():
             out[k].append(d.xpos[i][[0, 2]].copy())
@@ -95,10 +106,11 @@ def _draw_terrain(ax, scenario, x0: float, x1: float) -> None:
     ax.plot(xs, zs, color="k", lw=0.8, zorder=1)
 
 
-def _legend(ax, **kw) -> None:
+def _legend(ax, trunk: bool = True, **kw) -> None:
     handles = [Line2D([], [], color=RIGHT, label="right leg"),
                Line2D([], [], color=LEFT, label="left leg"),
-               Line2D([], [], color=TRUNK, label="trunk and head")]
+               Line2D([], [], color=TRUNK, label="trunk and head") if trunk else
+               Line2D([], [], color=TRUNK, marker="o", ls="", ms=4, label="HAT (point mass)")]
     ax.legend(handles=handles, fontsize=7, frameon=False, **kw)
 
 
@@ -119,8 +131,12 @@ def panel_stick(ax, body: Body, traj: dict, every: float = STICK_EVERY, window=N
         segs[side] = np.stack([chain[:, :-1], chain[:, 1:]], axis=2).reshape(-1, 2, 2)
     trunk = np.stack([(p["hip_r"] + p["hip_l"]) / 2, p["lumbar"], p["top"]], axis=1)
     segs["t"] = np.stack([trunk[:, :-1], trunk[:, 1:]], axis=2).reshape(-1, 2, 2)
+    trunk_drawn = has_trunk(body.model)
     for key, color in (("l", LEFT), ("t", TRUNK), ("r", RIGHT)):  # right leg in front
-        ax.add_collection(LineCollection(segs[key], colors=color, lw=0.6))
+        if key != "t" or trunk_drawn:
+            ax.add_collection(LineCollection(segs[key], colors=color, lw=0.6))
+    if not trunk_drawn and len(sel):  # the point-mass HAT at the hip
+        ax.plot(p["lumbar"][:, 0], p["lumbar"][:, 1], "o", color=TRUNK, ms=2.5, zorder=3)
     allp = np.concatenate([v for v in p.values()]) if len(sel) else np.zeros((1, 2))
     x0, x1 = float(allp[:, 0].min()) - 0.2, float(allp[:, 0].max()) + 0.2
     _draw_terrain(ax, scenario, x0, x1)
@@ -130,7 +146,7 @@ def panel_stick(ax, body: Body, traj: dict, every: float = STICK_EVERY, window=N
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
     ax.set_title(f"(a) stick figure every {every:g} s, t = {t0:.1f} to {t1:.1f} s", fontsize=10)
-    _legend(ax, loc="upper left", ncols=3)
+    _legend(ax, trunk_drawn, loc="upper left", ncols=3)
     return t0, t1
 
 
