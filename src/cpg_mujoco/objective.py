@@ -45,6 +45,12 @@ with blocks that no longer do their job):
     - w_tau_s_idle * (1 if the brake is never on + 1 if eq. 5 never changes tau_s), after
                  `tau_s_skip` s: an adaptive controller that never brakes or never adapts is not
                  the paper's (its Fig. 4d shows tau_s changing; unmeasured: 2)
+On stairs (ground.terrain = "stairs", docs/stairs.md), where the paper's second experiment climbs:
+    + w_steps * steps climbed (the highest step a heel strike landed on, of ground.stairs.count)
+    - w_bad_landing * bad landings (a foot across a tread's edge: heel, foot COM and toe not on
+                 one step; cpg_mujoco.stairs.landings)
+so that a candidate earns height, not distance along the approach alone. On flat ground both
+terms are 0.
 With `require_oscillation = true` a candidate whose isolated rhythm generator (no feedback, no
 body: cpg_mujoco.rhythm.isolated_behaviour) does not oscillate is rejected (score -1e3): the
 walker's rhythm must come from its CPG, not from reflexes alone.
@@ -58,6 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import scorecard as scorecard_mod
+from . import stairs as stairs_mod
 from .analysis import gait_metrics, paper_angles, stability_activity
 
 
@@ -91,6 +98,8 @@ class Objective:
     tau_s_skip: float = 10.0
     tau_s_idle: float = 0.0
     require_oscillation: bool = False
+    steps: float = 0.0
+    bad_landing: float = 0.0
 
     @classmethod
     def from_table(cls, table: dict) -> "Objective":
@@ -144,6 +153,10 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         card = scorecard_mod.evaluate(traj, body, sc, obj.scorecard_skip)
         terms["scorecard"] = scorecard_mod.penalty(card, cap=obj.feature_cap)
         terms["scorecard_failed"] = [f for f, r in card["features"].items() if r["passed"] is not True]
+    if obj is not None and (obj.steps > 0 or obj.bad_landing > 0):
+        st = stairs_mod.metrics(traj, body, sc) if len(traj["time"]) else None
+        terms["steps_climbed"] = st["steps_climbed"] if st else 0
+        terms["bad_landings"] = st["bad_landings"] if st else 0
     if obj is not None and obj.effort > 0:
         terms["effort"] = scorecard_mod.effort(traj, obj.scorecard_skip)
     if obj is not None and (obj.tau_s > 0 or obj.tau_s_idle > 0):
@@ -179,6 +192,10 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     if obj.tau_s_idle > 0:
         c = on["tau_s_idle"]
         s -= obj.tau_s_idle * (2.0 if c is None else c)
+    if obj.steps > 0:
+        s += obj.steps * on.get("steps_climbed", 0)
+    if obj.bad_landing > 0:
+        s -= obj.bad_landing * on.get("bad_landings", 0)
     if obj.pair and off is not None:
         d = off["distance"]
         s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d))
