@@ -81,6 +81,26 @@ def height(i, P, x):
 
 
 @kernel
+def clear_rows(xfrc, rows):
+    """Zero the xfrc_applied rows (6 each) the spring-damper ground writes into."""
+    for r in rows:
+        for c in range(6):
+            xfrc[r + c] = 0.0
+
+
+@kernel
+def point_force(i, io, L, P, S, p):
+    """Taga's spring-damper force (fx, fz) at contact point p (heel_r, heel_l, toe_r, toe_l),
+    anchoring or releasing its spring (cpg_mujoco.environment.spring_damper_force)."""
+    sens, sadr = io.sens, L.sadr
+    a = sadr[SA_POS + p]
+    b = sadr[SA_VEL + p]
+    h = height(i, P, sens[a])
+    return spring_damper_force(sens[a], sens[a + 2], sens[b], sens[b + 2], h, S.anchor[i, p],
+                               P.stiffness[i], P.damping[i])
+
+
+@kernel
 def forces(i, io, L, P, S):
     """Ground forces at the four points into S.grf; the spring-damper ground's into xfrc_applied
     (at the foot COM, with the moment of the force at the point), MuJoCo contact's read from the
@@ -91,16 +111,11 @@ def forces(i, io, L, P, S):
         return
     spring = P.spring[i] > 0.0
     if spring:
-        for r in foot_rows:
-            for c in range(6):
-                xfrc[r + c] = 0.0
+        clear_rows(xfrc, foot_rows)
     for p in range(4):
-        a = sadr[SA_POS + p]
-        b = sadr[SA_VEL + p]
         if spring:
-            h = height(i, P, sens[a])
-            fx, fz = spring_damper_force(sens[a], sens[a + 2], sens[b], sens[b + 2], h,
-                                         S.anchor[i, p], P.stiffness[i], P.damping[i])
+            fx, fz = point_force(i, io, L, P, S, p)
+            a = sadr[SA_POS + p]
             side = p % 2  # 0 right, 1 left
             c = sadr[SA_FOOT_COM + side]
             row = foot_rows[side]
@@ -120,16 +135,10 @@ def five_link_forces(i, io, L, P, S):
     """Taga's ground on the five-link body: the spring-damper force at each ankle point (heel
     sites), applied at the shank's centre of mass (xfrc_applied acts at the body's COM) with no
     moment."""
-    sens, sadr, xfrc, rows, grf = io.sens, L.sadr, io.xfrc, L.shank_rows, S.grf
-    for r in rows:
-        for c in range(6):
-            xfrc[r + c] = 0.0
+    xfrc, rows, grf = io.xfrc, L.shank_rows, S.grf
+    clear_rows(xfrc, rows)
     for p in range(2):
-        a = sadr[SA_POS + p]
-        b = sadr[SA_VEL + p]
-        h = height(i, P, sens[a])
-        fx, fz = spring_damper_force(sens[a], sens[a + 2], sens[b], sens[b + 2], h,
-                                     S.anchor[i, p], P.stiffness[i], P.damping[i])
+        fx, fz = point_force(i, io, L, P, S, p)
         xfrc[rows[p] + 0] += fx
         xfrc[rows[p] + 2] += fz
         grf[i, p, 0] = fx

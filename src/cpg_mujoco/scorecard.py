@@ -44,6 +44,7 @@ import numpy as np
 from .analysis import contacts, strikes
 from .body import Body
 from .environment import stairs_args, surface_height
+from .loop import trajectory as trajectory_record
 from .scenario import per_joint
 
 NORMS_FILE = Path(__file__).with_name("data") / "human_gait.toml"
@@ -140,10 +141,11 @@ def measure(traj: dict, body: Body, scenario, skip: float = 5.0) -> dict:
     qpos = traj["qpos"]
     jq = np.asarray(body.joint_qpos, np.int64)
     q = np.degrees(qpos[:, jq])
-    pitch = np.degrees(qpos[:, 2])
+    pitch = np.degrees(qpos[:, trajectory_record.column("qpos", "pitch")])
     toe_h = np.full((len(t), 2), np.nan)
     toe_h[steady] = toe_heights(body, scenario, qpos[steady])
-    x, z = traj["cog"][:, 0], traj["cog"][:, 1]
+    cx, cz = (trajectory_record.column("cog", c) for c in ("x", "z"))
+    x, z = traj["cog"][:, cx], traj["cog"][:, cz]
 
     ts = t[steady]
     out["speed"] = float((x[steady][-1] - x[steady][0]) / (ts[-1] - ts[0])) if len(ts) > 1 else None
