@@ -194,8 +194,9 @@ def test_fine_timestep_adds_each_start_at_the_finer_step(flat):
 
 
 def test_stair_terms_reward_steps_climbed_and_penalise_bad_landings():
-    """objective.steps / bad_landing: + w_steps * steps climbed - w_bad * bad landings, measured
-    from the heel strikes on the stair (cpg_mujoco.stairs); 0 without the weights."""
+    """objective.steps / bad_landing: + w_steps * distinct steps landed on cleanly - w_bad * bad
+    landings, measured from the heel strikes on the stair (cpg_mujoco.stairs); 0 without the
+    weights."""
     from cpg_mujoco.loop import Simulation
     from cpg_mujoco.objective import Objective, score, walk_terms
 
@@ -204,7 +205,7 @@ def test_stair_terms_reward_steps_climbed_and_penalise_bad_landings():
     sim = Simulation([sc])
     sim.run(obj.duration)
     on = walk_terms(sim, 0, obj)
-    assert on["steps_climbed"] >= 1  # stage S1 lands on the stair before it falls
+    assert on["steps_climbed"] >= on["steps_landed"] >= 1  # stage S1 lands on the stair, falls
     plain = score(Objective(duration=5.0), on)
-    assert score(obj, on) == pytest.approx(plain + 3.0 * on["steps_climbed"] - on["bad_landings"])
+    assert score(obj, on) == pytest.approx(plain + 3.0 * on["steps_landed"] - on["bad_landings"])
     assert "steps_climbed" not in walk_terms(sim, 0, Objective(duration=5.0))

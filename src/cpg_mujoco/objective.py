@@ -46,11 +46,12 @@ with blocks that no longer do their job):
                  `tau_s_skip` s: an adaptive controller that never brakes or never adapts is not
                  the paper's (its Fig. 4d shows tau_s changing; unmeasured: 2)
 On stairs (ground.terrain = "stairs", docs/stairs.md), where the paper's second experiment climbs:
-    + w_steps * steps climbed (the highest step a heel strike landed on, of ground.stairs.count)
-    - w_bad_landing * bad landings (a foot across a tread's edge: heel, foot COM and toe not on
-                 one step; cpg_mujoco.stairs.landings)
-so that a candidate earns height, not distance along the approach alone. On flat ground both
-terms are 0.
+    + w_steps * the number of distinct steps (treads and the landing) a heel strike landed on
+                 cleanly, heel, foot COM and toe on the one step (cpg_mujoco.stairs.landings)
+    - w_bad_landing * bad landings (a foot across a tread's edge)
+so that a candidate earns height step by step, not by distance along the approach alone. The
+highest step reached (steps_climbed) is reported, not scored: rewarded, it bought lunges that land
+four steps up and fall (stage S2, docs/stairs.md). On flat ground both terms are 0.
 With `require_oscillation = true` a candidate whose isolated rhythm generator (no feedback, no
 body: cpg_mujoco.rhythm.isolated_behaviour) does not oscillate is rejected (score -1e3): the
 walker's rhythm must come from its CPG, not from reflexes alone.
@@ -156,6 +157,7 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
     if obj is not None and (obj.steps > 0 or obj.bad_landing > 0):
         st = stairs_mod.metrics(traj, body, sc) if len(traj["time"]) else None
         terms["steps_climbed"] = st["steps_climbed"] if st else 0
+        terms["steps_landed"] = len(set(st["good_landing_steps"])) if st else 0
         terms["bad_landings"] = st["bad_landings"] if st else 0
     if obj is not None and obj.effort > 0:
         terms["effort"] = scorecard_mod.effort(traj, obj.scorecard_skip)
@@ -193,7 +195,7 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
         c = on["tau_s_idle"]
         s -= obj.tau_s_idle * (2.0 if c is None else c)
     if obj.steps > 0:
-        s += obj.steps * on.get("steps_climbed", 0)
+        s += obj.steps * on.get("steps_landed", 0)
     if obj.bad_landing > 0:
         s -= obj.bad_landing * on.get("bad_landings", 0)
     if obj.pair and off is not None:
