@@ -209,3 +209,20 @@ def test_stair_terms_reward_steps_climbed_and_penalise_bad_landings():
     plain = score(Objective(duration=5.0), on)
     assert score(obj, on) == pytest.approx(plain + 3.0 * on["steps_landed"] - on["bad_landings"])
     assert "steps_climbed" not in walk_terms(sim, 0, Objective(duration=5.0))
+
+
+def test_step_rise_adds_each_start_over_one_step_up(flat):
+    """step_rise: the score is the mean over the starts on flat ground and over one step up at
+    step_x (controller on), those runs' terms reported as on_step."""
+    from cpg_mujoco.identification import evaluate_chunk, step_up
+    from cpg_mujoco.objective import Objective
+
+    base = dict(duration=0.3, starts=2, start_sigma=0.05)
+    obj = Objective(step_rise=0.01, step_x=0.5, **base)
+    (s, terms), = evaluate_chunk([flat], obj)
+    (s0, _), = evaluate_chunk([flat], Objective(**base))
+    (s1, _), = evaluate_chunk([flat.with_overrides(step_up(obj))], Objective(**base))
+    assert s == pytest.approx((s0 + s1) / 2)
+    assert all("on_step" in t for t in terms["starts"])
+    with pytest.raises(ValueError, match="objective.step_rise"):
+        Objective.from_table({"step_rise": 1.0})

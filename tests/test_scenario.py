@@ -75,3 +75,11 @@ def test_cli_rejects_a_bad_scenario_and_writes_nothing(tmp_path):
     assert "torques.gain" in r.stderr and "trunk, hip, knee, ankle" in r.stderr
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir()] == ["bad.toml"]
+
+
+def test_overrides_may_set_an_optional_key_a_file_left_out():
+    sc = scenario.load(ROOT / "scenarios" / "taga1991_start.toml")
+    assert "landing" not in sc.data["ground"]["stairs"]
+    assert sc.with_overrides({"ground.stairs.landing": 7.0})["ground.stairs.landing"] == 7.0
+    with pytest.raises(scenario.ScenarioError, match="ground.stairs.landin: unknown key"):
+        sc.with_overrides({"ground.stairs.landin": 7.0})

@@ -202,6 +202,13 @@ def load_search(path: str | Path, overrides: dict | None = None) -> SearchConfig
 
 # --- evaluation ---------------------------------------------------------------------------------
 
+def step_up(objective: Objective) -> dict:
+    """Scenario overrides of objective.step_rise: one step up at objective.step_x."""
+    return {"ground.terrain": "stairs", "ground.stairs.rise": objective.step_rise,
+            "ground.stairs.count": 1, "ground.stairs.start_x": objective.step_x,
+            "ground.stairs.landing": 1000.0}
+
+
 def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, dict]]:
     """Score a list of candidate scenarios as one batched Simulation (runs in a worker).
 
@@ -241,6 +248,11 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
         fine = Simulation([sc.with_overrides({"simulation.timestep": objective.fine_timestep})
                            for sc in runs[:n_on]], seeds=seeds[:n_on])
         fine.run(objective.duration)
+    step = None
+    if objective.step_rise > 0:  # the same starts, controller on, over one step up
+        step = Simulation([sc.with_overrides(step_up(objective)) for sc in runs[:n_on]],
+                          seeds=seeds[:n_on])
+        step.run(objective.duration)
     for n, c in enumerate(kept):
         scores, terms = [], []
         for j in range(n * k, (n + 1) * k):
@@ -252,6 +264,10 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
                 on_fine = walk_terms(fine, j, objective)
                 scores.append(score(objective, on_fine, None))
                 terms[-1]["on_fine"] = on_fine
+            if step is not None:
+                on_step = walk_terms(step, j, objective)
+                scores.append(score(objective, on_step, None))
+                terms[-1]["on_step"] = on_step
         out[c] = (float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms})
     return out
 

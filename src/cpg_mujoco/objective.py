@@ -31,6 +31,12 @@ simulation.timestep, and its score joins the mean (the pair term comes from the 
 step): a gait whose walk holds only at the scenario's dt is not yet a property of the model
 (docs/timestep.md). The finer step must divide the scenario's simulation.record_interval.
 
+With `step_rise` > 0 (m) every start is also walked, with the controller on, over one step up of
+that height at x = `step_x` (a stair of one step and a 1000 m landing, MuJoCo contact), and its
+score joins the mean: stage D's flat pair, a limit cycle with multiplier 0.996, falls within
+1.5 m of a single 5 mm step (docs/stairs.md), so a gait meant for stairs must first keep its
+cycle over a small change of the ground.
+
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
     - w_scorecard * P      P = sum over the gait scorecard's features (cpg_mujoco.scorecard) of
@@ -88,6 +94,8 @@ class Objective:
     start_sigma: float = 0.0
     start_seed: int = 0
     fine_timestep: float = 0.0
+    step_rise: float = 0.0
+    step_x: float = 5.0
     stance: float = 0.0
     target_stance: float = 0.6
     scorecard: float = 0.0
@@ -127,6 +135,11 @@ class Objective:
         if obj.fine_timestep and not 1e-5 <= obj.fine_timestep <= 0.01:
             raise ValueError(f"objective.fine_timestep: {obj.fine_timestep!r} is out of range; "
                              "allowed: 0 (off) or [1e-5, 0.01] s")
+        if obj.step_rise and not 1e-4 <= obj.step_rise <= 0.5:
+            raise ValueError(f"objective.step_rise: {obj.step_rise!r} is out of range; "
+                             "allowed: 0 (off) or [1e-4, 0.5] m")
+        if not 0.5 <= obj.step_x <= 100.0:
+            raise ValueError(f"objective.step_x: {obj.step_x!r} is out of range; allowed: [0.5, 100] m")
         if obj.effort_reference <= 0:
             raise ValueError("objective.effort_reference: must be > 0")
         return obj

@@ -242,10 +242,21 @@ class Scenario:
                 if not isinstance(node, dict) or part not in node:
                     raise ScenarioError(f"{dotted}: unknown key")
                 node = node[part]
-            if not isinstance(node, dict) or parts[-1] not in node:
+            if not isinstance(node, dict) or (parts[-1] not in node
+                                              and not _declared(data, parts)):
                 raise ScenarioError(f"{dotted}: unknown key")
             node[parts[-1]] = value
         return from_dict(data, self.path)
+
+
+def _declared(data: dict, parts: list[str]) -> bool:
+    """Whether the schema declares the dotted key `parts` (an optional key a file left out)."""
+    node: Any = _schema_for(data)
+    for part in parts:
+        if not isinstance(node, dict) or part not in node:
+            return False
+        node = node[part]
+    return isinstance(node, Spec)
 
 
 def variant(sc) -> str:
