@@ -170,12 +170,12 @@ def test_reward_rewards_speed_near_the_target_and_low_effort():
         return np.mean(r[-50:]), env.physics.cog_velocity()[0]
 
     zero = np.zeros(8)
-    at_gait, _ = mean_reward(1.13, zero)  # about the plain gait's own speed
+    at_gait, _ = mean_reward(1.25, zero)  # about the plain gait's own speed (1.23-1.27 m/s)
     too_fast, _ = mean_reward(2.0, zero)
     assert at_gait > 0.8 and too_fast < 0.2
     small = np.full(8, 0.01)
-    costly, _ = mean_reward(1.13, np.r_[np.full(7, 0.01), 0.6])
-    assert costly < mean_reward(1.13, small)[0]
+    costly, _ = mean_reward(1.25, np.r_[np.full(7, 0.01), 0.6])
+    assert costly < mean_reward(1.25, small)[0]
 
 
 def test_camera_0_tracks_the_whole_body():
