@@ -33,9 +33,9 @@ step): a gait whose walk holds only at the scenario's dt is not yet a property o
 
 With `step_rise` > 0 (m) every start is also walked, with the controller on, over one step up of
 that height at x = `step_x` (a stair of one step and a 1000 m landing, MuJoCo contact), and its
-score joins the mean: stage D's flat pair, a limit cycle with multiplier 0.996, falls within
-1.5 m of a single 5 mm step (docs/stairs.md), so a gait meant for stairs must first keep its
-cycle over a small change of the ground.
+score joins the mean: stage D's and E's flat pairs (limit cycles with multipliers 0.996, 0.90)
+fall within 1.5 m of a single 5 mm step (docs/stairs.md), so a gait meant for stairs must first
+keep its cycle over a small change of the ground.
 
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
