@@ -33,16 +33,16 @@ Reward, in [0, 1] per step (0 after a fall, which ends the episode with discount
     effort  = 1 - mean(a**2) / 2          (a: the normalised action)
 
 target_speed (task_kwargs, default 1.37 m/s, adults' free walking speed in the project's human
-norms, data/human_gait.toml) is above the plain CPG gait's speed (about 1.25 m/s), so doing nothing is not optimal; the averaged speed is in the observation
+norms, data/human_gait.toml) is above the plain CPG gait's speed (about 1.23 m/s), so doing nothing is not optimal; the averaged speed is in the observation
 ("mean_speed") so the reward is a function of what the agent sees. Baseline returns, 1000 control
 steps (10 s) or to the fall, 10 seeds (benchmarks/dmc_baselines.py; maximum 1000):
 
     task               zero action             uniform random actions
-    walk               887.2 +- 25.6 (0/10 fell)   253.5 +- 124.3 (9/10 fell)
-    walk_no_stability  624.4 +- 74.2 (10/10 fell)  238.8 +- 119.6 (10/10 fell)
-    stairs             212.9 +- 17.0 (10/10 fell)  174.4 +- 32.6 (10/10 fell)
+    walk               833.1 +- 29.5 (0/10 fell)   240.9 +- 103.2 (10/10 fell)
+    walk_no_stability  610.9 +- 47.8 (10/10 fell)  217.1 +- 86.3 (10/10 fell)
+    stairs             213.1 +- 11.4 (10/10 fell)  162.6 +- 41.2 (10/10 fell)
 
-(mean +- std over seeds 0-9). The plain gait scores 0.89 of the maximum: it walks about 0.12 m/s
+(mean +- std over seeds 0-9). The plain gait scores 0.83 of the maximum: it walks about 0.14 m/s
 slower than the target. (With the previous flat gait, constant u0 offsets changed its speed by
 0.05 m/s at most: reaching the target is left to what a policy learns.)
 """
