@@ -226,3 +226,18 @@ def test_step_rise_adds_each_start_over_one_step_up(flat):
     assert all("on_step" in t for t in terms["starts"])
     with pytest.raises(ValueError, match="objective.step_rise"):
         Objective.from_table({"step_rise": 1.0})
+
+
+def test_pair_term_charges_a_run_without_the_controller_that_does_not_fall():
+    """The off run's distance is pushed into [off_min, off_max]; one that does not fall pays as if
+    it went off_max further (a slow gait that covers 13 m in T without falling is not the
+    paper's pair)."""
+    from cpg_mujoco.objective import Objective, score
+
+    obj = Objective(duration=20.0, pair=True, off=2.0, off_distance_min=3.0, off_distance_max=15.0)
+    on = dict(diverged=False, duration=20.0, distance=25.0, speed=1.25, upright=0.0, stride_cv=0.0,
+              stance=0.6, fell=False)
+    base = score(obj, on, dict(distance=7.0, fell=True))
+    assert score(obj, on, dict(distance=20.0, fell=True)) == pytest.approx(base - 2.0 * 5.0)
+    assert score(obj, on, dict(distance=1.0, fell=True)) == pytest.approx(base - 2.0 * 2.0)
+    assert score(obj, on, dict(distance=13.0, fell=False)) == pytest.approx(base - 2.0 * 15.0)

@@ -17,7 +17,9 @@ walking (stance ~60% of the stride, Perry & Burnfield 2010) from running (stance
 `speed_cap` m/s, so a dive or a slide cannot outscore a walk; the time term rewards staying up. With `pair = true` each
 candidate also runs with the stability controller off; that run's distance d_off is pushed into
 [off_distance_min, off_distance_max] (the paper: falls after about 6 m) by
-    - w_off * (max(0, d_off - off_max) + max(0, off_min - d_off)).
+    - w_off * (max(0, d_off - off_max) + max(0, off_min - d_off) + (off_max if it did not fall)).
+The last term closes a loophole: a gait slow enough to cover no more than off_max in T without
+the controller, and not falling, used to pay nothing (stage F's first generation found one).
 Penalties are scaled by the fraction of T walked so a quick fall cannot buy a good score by
 avoiding them.
 
@@ -213,5 +215,6 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
         s -= obj.bad_landing * on.get("bad_landings", 0)
     if obj.pair and off is not None:
         d = off["distance"]
-        s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d))
+        s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d)
+                        + (0.0 if off["fell"] else obj.off_distance_max))
     return float(s)
