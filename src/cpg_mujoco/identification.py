@@ -243,16 +243,18 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
         seeds += seeds
     sim = Simulation(runs, seeds=seeds)
     sim.run(objective.duration)
-    fine = None
-    if objective.fine_timestep > 0:  # the same starts, controller on, at a finer time step
-        fine = Simulation([sc.with_overrides({"simulation.timestep": objective.fine_timestep})
-                           for sc in runs[:n_on]], seeds=seeds[:n_on])
-        fine.run(objective.duration)
-    step = None
-    if objective.step_rise > 0:  # the same starts, controller on, over one step up
-        step = Simulation([sc.with_overrides(step_up(objective)) for sc in runs[:n_on]],
-                          seeds=seeds[:n_on])
-        step.run(objective.duration)
+    # the same starts again, controller on, where the objective asks: at a finer time step
+    # (on_fine) and over one step up (on_step); each such run's score joins the start's mean
+    variants = []
+    if objective.fine_timestep > 0:
+        variants.append(("on_fine", {"simulation.timestep": objective.fine_timestep}))
+    if objective.step_rise > 0:
+        variants.append(("on_step", step_up(objective)))
+    extra = []
+    for name, overrides in variants:
+        v = Simulation([sc.with_overrides(overrides) for sc in runs[:n_on]], seeds=seeds[:n_on])
+        v.run(objective.duration)
+        extra.append((name, v))
     for n, c in enumerate(kept):
         scores, terms = [], []
         for j in range(n * k, (n + 1) * k):
@@ -260,14 +262,10 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
             off = walk_terms(sim, j + n_on, objective) if objective.pair else None
             scores.append(score(objective, on, off))
             terms.append(dict(on=on, off=off))
-            if fine is not None:
-                on_fine = walk_terms(fine, j, objective)
-                scores.append(score(objective, on_fine, None))
-                terms[-1]["on_fine"] = on_fine
-            if step is not None:
-                on_step = walk_terms(step, j, objective)
-                scores.append(score(objective, on_step, None))
-                terms[-1]["on_step"] = on_step
+            for name, v in extra:
+                t = walk_terms(v, j, objective)
+                scores.append(score(objective, t, None))
+                terms[-1][name] = t
         out[c] = (float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms})
     return out
 
