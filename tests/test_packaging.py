@@ -62,3 +62,4 @@ def test_a_wheel_installs_and_walks_outside_the_repository(tmp_path):
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "dmc.load('walk') ok" in r.stdout
+    assert "warm second run without a compile" in r.stdout  # the cache persisted in the install
