@@ -83,3 +83,27 @@ def test_overrides_may_set_an_optional_key_a_file_left_out():
     assert sc.with_overrides({"ground.stairs.landing": 7.0})["ground.stairs.landing"] == 7.0
     with pytest.raises(scenario.ScenarioError, match="ground.stairs.landin: unknown key"):
         sc.with_overrides({"ground.stairs.landin": 7.0})
+
+
+def test_the_schema_is_gathered_from_the_loop_blocks(monkeypatch):
+    """A block's scenario table reaches the loader through loop.blocks.BLOCKS alone: every block
+    that declares a SCHEMA has its tables in scenario.schema(), and a table declared twice is an
+    error rather than a silent override."""
+    import types
+
+    from cpg_mujoco.loop import blocks
+
+    tables = scenario.schema()
+    for block in blocks.BLOCKS:
+        for name in getattr(block, "SCHEMA", {}):
+            assert tables[name] is block.SCHEMA[name], (block.__name__, name)
+    twice = types.SimpleNamespace(__name__="duplicate_block", SCHEMA={"stability": {}})
+    monkeypatch.setattr(blocks, "BLOCKS", blocks.BLOCKS + (twice,))
+    scenario.schema.cache_clear()
+    try:
+        with pytest.raises(RuntimeError, match=r"\[stability\] declared twice"):
+            scenario.schema()
+    finally:
+        monkeypatch.undo()
+        scenario.schema.cache_clear()
+    assert scenario.schema() == tables

@@ -82,14 +82,19 @@ DEFAULTS = {"divergence." + k: spec.default for k, spec in _TAIL["divergence"].i
 
 @functools.cache
 def schema() -> dict[str, Any]:
-    """The scenario schema: the run's tables and each controller block's own (the SCHEMA of its
-    module: ground, rhythm generator, feedback, torques, stability controller, environment
-    adaptation), in file order.
+    """The scenario schema: the run's tables, then each controller block's own (the SCHEMA of
+    every block in cpg_mujoco.loop.blocks.BLOCKS that declares one, in the step's block order),
+    then [initial], [fall] and [divergence]. A new block's table is found through BLOCKS alone.
     Gathered on first use: the block modules import this one."""
-    from . import adaptation, feedback, ground, rhythm, stability, torques
+    from .loop.blocks import BLOCKS
 
-    return {**_HEAD, **ground.SCHEMA, **rhythm.SCHEMA, **feedback.SCHEMA, **torques.SCHEMA,
-            **stability.SCHEMA, **adaptation.SCHEMA, **_TAIL}
+    tables: dict[str, Any] = dict(_HEAD)
+    for block in BLOCKS:
+        for name, table in getattr(block, "SCHEMA", {}).items():
+            if name in tables:
+                raise RuntimeError(f"scenario table [{name}] declared twice ({block.__name__})")
+            tables[name] = table
+    return {**tables, **_TAIL}
 
 
 def _check_number(key: str, value: Any, spec: Spec) -> float:
