@@ -52,7 +52,7 @@ def paper_angles(qpos: np.ndarray, qvel: np.ndarray, joint_qpos, joint_dof, alph
 def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
     """Summary numbers of one run. Stride statistics use strikes after `skip` seconds."""
     t = traj["time"]
-    x = traj["cog"][:, 0]
+    x = traj["cog"][:, trajectory.column("cog", "x")]
     duration = float(t[-1]) if len(t) else 0.0
     distance = float(x[-1] - x[0]) if len(t) else 0.0
     right, left = contacts(traj["global_state"])

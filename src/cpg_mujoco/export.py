@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 from .body import POINTS
+from .loop import trajectory
 
 # (OpenSim name, MuJoCo joint, sign, unit): OpenSim value = sign * MuJoCo value (degrees or m).
 # MuJoCo's hinges are anatomical, flexion / dorsiflexion positive, and the root pitch (rooty,
@@ -144,8 +145,9 @@ def csv_columns(body, traj: dict) -> dict:
     cols = {"time [s]": traj["time"]}
     for (name, _, _, unit), v in zip(COORDINATES, coordinates(body, traj).values()):
         cols[f"{name} [{unit}]"] = v
-    cols["cog_x [m]"], cols["cog_z [m]"] = traj["cog"][:, 0], traj["cog"][:, 1]
-    cols["cog_vx [m/s]"], cols["cog_vz [m/s]"] = traj["cog_velocity"][:, 0], traj["cog_velocity"][:, 1]
+    for field, name in (("cog", "cog_{}"), ("cog_velocity", "cog_v{}")):
+        for c in ("x", "z"):
+            cols[f"{name.format(c)} [{trajectory.unit(field)}]"] = traj[field][:, trajectory.column(field, c)]
     cols["tau_s [N m]"] = traj["tau_s"]
     cols["global_state [index]"] = traj["global_state"]
     for k, p in enumerate(POINTS):

@@ -29,6 +29,7 @@ import numpy as np
 
 from .analysis import contacts, strikes
 from .simulation import RUNNING, Simulation
+from .loop import trajectory
 
 MIN_STRIDE = 0.3  # s: a return earlier than this is the same strike seen twice
 SECTION_HEIGHT = 0.02  # m: the Floquet section, right heel descending through this height
@@ -38,7 +39,7 @@ def section_states(traj: dict) -> tuple[np.ndarray, np.ndarray]:
     """(times, states) at each right heel strike of a recorded trajectory."""
     right, _ = contacts(traj["global_state"])
     idx = strikes(right, traj["time"])
-    x = np.concatenate([traj["qpos"][:, 1:], traj["qvel"], traj["u"], traj["v"],
+    x = np.concatenate([traj["qpos"][:, trajectory.QPOS.index("z"):], traj["qvel"], traj["u"], traj["v"],
                         traj["tau_s"][:, None]], axis=1)
     return traj["time"][idx], x[idx]
 

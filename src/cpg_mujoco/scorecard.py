@@ -301,7 +301,7 @@ def figure(traj: dict, body: Body, scenario, out: Path, skip: float = 5.0, card:
     axes[0, 0].legend(fontsize=7, loc="lower left")
     ax = axes[1, 1]
     t = traj["time"]
-    ax.plot(t, traj["cog"][:, 1], lw=0.8)
+    ax.plot(t, traj["cog"][:, trajectory_record.column("cog", "z")], lw=0.8)
     ax.axvline(skip, color="0.6", lw=0.8, ls=":")
     ax.set_title("COM height (m)", fontsize=10)
     ax.set_xlabel("time (s)")

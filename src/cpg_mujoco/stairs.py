@@ -28,6 +28,7 @@ import numpy as np
 from .analysis import contacts, strikes
 from .environment import landing_end, stairs_args
 from .scorecard import judge
+from .loop import trajectory
 
 NORMS_FILE = Path(__file__).with_name("data") / "human_stairs.toml"
 
@@ -92,7 +93,7 @@ def metrics(traj: dict, body, scenario) -> dict | None:
         com += list(p[:, leg, 1])
         toe += list(p[:, leg, 2])
     out = landings(np.array(heel), np.array(com), np.array(toe), start, tread, count, landing)
-    x = traj["cog"][:, 0] if len(traj["time"]) else np.zeros(1)
+    x = traj["cog"][:, trajectory.column("cog", "x")] if len(traj["time"]) else np.zeros(1)
     top = start + (count - 1) * tread
     out["landing_walked"] = float(max(0.0, min(x.max(), top + landing) - top)) if out[
         "reached_landing"] else 0.0
