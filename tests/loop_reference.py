@@ -1,4 +1,4 @@
-"""Reference trajectories of the step loop, recorded before the loop became a package (issue 8):
+"""Reference trajectories of the step loop, recorded before the loop became a package:
 the same scenario and seed must give bit-identical arrays after any restructuring.
 
     PYTHONPATH=src python tests/loop_reference.py --write   # re-record tests/data/loop_reference.json
@@ -60,7 +60,7 @@ CASES = {
     "flat_walk_no_stability_3s": lambda: _sim_case(_load("flat_walk_no_stability.toml"), 3.0),
     "taga_ground_2s": lambda: _sim_case(_load("taga_ground.toml"), 2.0),
     # the stair of the reference (rise 0.15, tread 0.30 from x = 2, a 20 m landing), the
-    # environment adaptation off: stairs.toml is a building stair since issue 9
+    # environment adaptation off: stairs.toml has been a building stair (0.17 x 0.28 m) since the stairs got their landing
     "stairs_fall_3s": lambda: _sim_case(_load("stairs.toml", **OLD_STAIRS), 3.0),
     "batch_of_3_seeds": lambda: _sim_case(
         [_load("flat_walk.toml", **{"simulation.initial_perturbation": p}) for p in (0.0, 0.01, 0.02)]

@@ -1,4 +1,4 @@
-"""Cold start (issue 11): where numba's compile cache goes, and the one line a compile prints."""
+"""Cold start: where numba's compile cache goes, and the one line a compile prints."""
 
 import types
 

@@ -8,7 +8,8 @@ from cpg_mujoco import report, reproduce
 from cpg_mujoco.recorder import OutputError
 
 TINY = {"flat_duration": 3.0, "starts": 2, "sigmas": (0.01,), "floquet_starts": 2,
-        "taga_duration": 0.5, "compare_states": 5, "stairs_duration": 1.0}
+        "taga_duration": 0.5, "compare_states": 5, "stairs_duration": 1.0,
+        "taga1991_duration": 1.0}
 
 
 def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
@@ -23,13 +24,15 @@ def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
     html = (tmp_path / "report.html").read_text()
     assert "<table>" in html and "data:image/png;base64," in html
     for f in ("fig3_4_flat.png", "fig5_6_stairs.png", "starts.json", "limit_cycle.json",
-              "taga_ground.json", "reproduction.json", "flat_with/metrics.json"):
+              "limit_cycle.png", "taga_ground.json", "reproduction.json", "flat_with/metrics.json",
+              "taga1991/metrics.json"):
         assert (tmp_path / f).exists(), f
     assert json.loads((tmp_path / "reproduction.json").read_text())["claims"] == r["claims"]
     logs.clear()
     reproduce.reproduce(tmp_path, config=TINY, workers=1, log=logs.append)
     kept = [m for m in logs if "done before" in m]
-    assert len(kept) == 7, logs  # 4 bundles and 3 JSON stages (the Taga-ground bundle is inside its stage)
+    assert len(kept) == 8, logs  # 5 bundles and 3 JSON stages (the Taga-ground bundle is inside its stage)
+    assert "Taga 1991's walker" in md and "limit_cycle.png" in md
     with pytest.raises(OutputError, match="other settings"):  # a --quick folder is not resumed as full
         reproduce.reproduce(tmp_path, config=dict(TINY, starts=3), workers=1, log=logs.append)
 

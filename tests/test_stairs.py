@@ -1,4 +1,4 @@
-"""Stairs (issue 9's infrastructure): the geometry with its landing, the environment adaptation
+"""Stairs (the infrastructure of the stair experiment): the geometry with its landing, the environment adaptation
 block (cpg_mujoco.adaptation) and the landing metric and stairs scorecard (cpg_mujoco.stairs)."""
 
 import math

@@ -1,4 +1,4 @@
-"""A batch stepped on several threads gives the same bits as on one (loop.batch, issue 11)."""
+"""A batch stepped on several threads gives the same bits as on one (loop.batch)."""
 
 import numpy as np
 import pytest
@@ -60,7 +60,7 @@ def test_thread_count_defaults_and_refusals(monkeypatch):
 
 def test_the_records_survive_numbas_cache_key_round_trip():
     """numba's disk cache finds the compiled loop by its argument types, pickled: a record class
-    that unpickles as a new class never matches, and every process compiles again (issue 11)."""
+    that unpickles as a new class never matches, and every process compiles again."""
     import pickle
 
     from numba import typeof

@@ -5,7 +5,10 @@ time, (d) the stability-controller torque tau_s over time (marked "controller of
 
 Speed (a warm 60 s `cpg-walk run` draws all of them): each stick figure set is one
 LineCollection per colour, phase portraits are thinned to PHASE_STEP, and the layouts are fixed
-margins (matplotlib's tight_layout measured 0.23 s per figure)."""
+margins (matplotlib's tight_layout measured 0.23 s per figure).
+
+(Over 300 lines because the four panels, the bundle's layout and the paper's two-run layout
+share the drawing helpers.)"""
 
 from __future__ import annotations
 

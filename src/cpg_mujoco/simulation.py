@@ -1,5 +1,5 @@
 """The names other code imported from here before the step loop became the package
-cpg_mujoco.loop (issue 8); new code imports from cpg_mujoco.loop."""
+cpg_mujoco.loop; new code imports from cpg_mujoco.loop."""
 
 from .loop import *  # noqa: F401,F403
 from .loop.checks import (DIV_COG_SPEED, DIV_JOINT_SPEED, DIV_NEURON_U, DIV_NEURON_V,  # noqa: F401

@@ -9,6 +9,9 @@ one a fraction of it (benchmarks/step_cost.py).
 The simulations of a batch are spread over `threads` threads (default: all cores, set_threads),
 each stepping whole simulations with the GIL released; a simulation's result is the same whatever
 the thread count (tests/test_threads.py).
+
+(Over 300 lines because a batch's life is one object: build and checks, threads, stepping,
+the forward model's forks, recording and outcomes.)
 """
 
 from __future__ import annotations
