@@ -7,7 +7,7 @@
 
 Tasks: ALL_TASKS = ("walk", "walk_no_stability") (the stability controller on / off). "stairs"
 loads too but is not in ALL_TASKS: the gait is not identified for stairs and the plain CPG walk
-falls on the first steps (about 2.2 s), so it is not yet a task one can score.
+falls at the first riser (after about 3 s), so it is not yet a task one can score.
 
 Dynamics. The neurons, feedback and stability controller run at the physics rate (0.5 ms) inside
 each control step of CONTROL_TIMESTEP = 10 ms (the compiled loop of cpg_mujoco.loop steps the

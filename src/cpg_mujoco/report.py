@@ -112,6 +112,14 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
         d = comp["analytic_euler_max_angle_difference_rad"]
         rows.append(("analytic model of eq. 1 (Euler) against MuJoCo over the first second",
                      f"max joint-angle difference {d:.1e} rad", d < 1e-6))
+    t91 = r.get("taga1991")
+    if t91 is not None:
+        period = t91.get("stride_period_steady") or t91.get("stride_period")
+        got = (f"fell at {t91['fall_time']:.2f} s after {t91['distance']:.1f} m" if t91["fell"] else
+               f"{t91['distance']:.1f} m in {t91['duration']:g} s at {t91['mean_speed']:.2f} m/s"
+               + (f", stride period {period:.3f} s" if period else ""))
+        rows.append(("literature check: Taga 1991's walker with his published values "
+                     "(docs/taga1991.md) walks the whole run", got, not t91["fell"]))
     return rows
 
 
@@ -134,8 +142,13 @@ def write_report(out: Path, r: dict, quick: bool) -> None:
     md += [f"| {s['scenario']} | {'on' if s['stability_enabled'] else 'off'} | {s['sigma_rad']:g} | "
            f"{s['walked']}/{s['n']} | {s['median_distance']:.1f} |" for s in r["starts"]]
     figs = [("flat ground (Fig. 3 and 4)", "fig3_4_flat.png"),
+            ("limit cycle of the flat walk with the controller", "limit_cycle.png"),
             ("stairs (Fig. 5 and 6)", "fig5_6_stairs.png"),
-            ("gait scorecard, flat, with the controller", "flat_with/scorecard.png")]
+            ("gait scorecard, flat, with the controller", "flat_with/scorecard.png"),
+            ("gait scorecard, flat, without the controller (until its fall)",
+             "flat_without/scorecard.png"),
+            ("gait scorecard, stairs, with the controller", "stairs_with/scorecard.png"),
+            ("Taga 1991's walker (literature check)", "taga1991/stick.png")]
     md += ["", "## Figures", ""]
     md += [f"![{t}]({f})" for t, f in figs if (out / f).exists()]
     md += ["", f"Made by cpg-walk reproduce in {r['elapsed_s']:.0f} s."]

@@ -9,6 +9,8 @@ resumes where it stopped; `--quick` runs a shorter version of every stage):
     limit_cycle               stride regularity and the largest Floquet multiplier of the walk
     taga_ground               the walk on Taga's spring-damper ground and the analytic model of
                               eq. 1 against MuJoCo over it (cpg-walk compare)
+    taga1991                  the literature check: Taga's 1991 five-link walker with his
+                              published values (docs/taga1991.md) must walk in this engine
     stairs_with, stairs_without  the stair pair (the paper's Fig. 6 and 5) and its figure
     report                    report.md and a self-contained report.html: first the table of
                               the paper's claims beside what was measured, pass or fail
@@ -30,9 +32,11 @@ from ._proc import worker_init
 from .report import claims, write_report
 
 FULL = {"flat_duration": 60.0, "starts": 20, "sigmas": (0.01, 0.02, 0.05), "floquet_starts": 20,
-        "taga_duration": 30.0, "compare_states": 1000, "stairs_duration": 30.0}
+        "taga_duration": 30.0, "compare_states": 1000, "stairs_duration": 30.0,
+        "taga1991_duration": 30.0}
 QUICK = {"flat_duration": 20.0, "starts": 5, "sigmas": (0.01, 0.02), "floquet_starts": 6,
-         "taga_duration": 10.0, "compare_states": 100, "stairs_duration": 10.0}
+         "taga_duration": 10.0, "compare_states": 100, "stairs_duration": 10.0,
+         "taga1991_duration": 10.0}
 
 def _scenario(name: str) -> scenario_mod.Scenario:
     return scenario_mod.load(name)  # a shipped scenario, by name (cpg_mujoco.resources)
@@ -92,16 +96,17 @@ def _starts(pair, cfg, workers: int) -> list[dict]:
 
 
 def _limit_cycle(sc, out: Path, cfg) -> dict:
-    from .limit_cycle import floquet_regression, stride_statistics
+    from .limit_cycle import figure, floquet_regression, stride_statistics
     from .recorder import read_bundle
 
     _, traj, metrics = read_bundle(out / "flat_with")
     stats = stride_statistics(traj, last=20)
-    stats.pop("return_distances", None)
     if not metrics["fell"]:
         stats["floquet"] = floquet_regression(sc, n_starts=cfg["floquet_starts"],
                                               duration=cfg["flat_duration"],
                                               discard=min(10.0, cfg["flat_duration"] / 3))
+    figure(traj, stats, out / "limit_cycle.png", f"{sc['meta.name']}: limit cycle")
+    stats.pop("return_distances", None)
     return stats
 
 
@@ -150,7 +155,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     t0 = time.perf_counter()
     flat = _scenario("flat_walk")
     pair = [flat, _scenario("flat_walk_no_stability")]
-    n = 8
+    n = 9
     step = iter(range(1, n + 1))
     say = lambda msg: log(f"[{next(step)}/{n}] {msg}")  # noqa: E731
     r = {}
@@ -166,6 +171,8 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     r["limit_cycle"] = _stage_json(out, "limit_cycle", lambda: _limit_cycle(flat, out, cfg), log)
     say("Taga's spring-damper ground and the analytic model of eq. 1")
     r["taga_ground"] = _stage_json(out, "taga_ground", lambda: _taga(out, cfg, log), log)
+    say("Taga's 1991 walker with his published values (the literature check)")
+    r["taga1991"] = _bundle(out, "taga1991", _scenario("taga1991"), cfg["taga1991_duration"], log)
     stairs = _scenario("stairs")
     say("stairs with the stability controller")
     r["stairs_with"] = _bundle(out, "stairs_with", stairs, cfg["stairs_duration"], log)
