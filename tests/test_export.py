@@ -48,6 +48,26 @@ def test_mot_files_parse_with_the_header_opensim_reads(bundle, tmp_path):
     assert np.allclose(loads["l_ground_force_vy"], fz[:, 1] + fz[:, 3], rtol=1e-6, atol=1e-4)
 
 
+def test_opensims_own_readers_load_both_files(bundle, tmp_path):
+    """OpenSim's Storage and TimeSeriesTable (the opensim package, a test dependency) read the
+    motion and the external loads with the same rows, labels and values as export.read_mot."""
+    opensim = pytest.importorskip("opensim")
+    assert cli.main(["export", str(bundle), "--format", "mot", "--out", str(tmp_path / "w.mot")]) == 0
+    for name, degrees in (("w.mot", True), ("w_grf.mot", False)):
+        path = str(tmp_path / name)
+        _, cols = export.read_mot(path)
+        storage = opensim.Storage(path)
+        labels = storage.getColumnLabels()
+        assert [labels.get(i) for i in range(labels.getSize())] == list(cols)
+        assert storage.getSize() == len(cols["time"]) and storage.isInDegrees() == degrees
+        table = opensim.TimeSeriesTable(path)
+        assert list(table.getColumnLabels()) == list(cols)[1:]
+        assert np.allclose(list(table.getIndependentColumn()), cols["time"])
+        for k, label in enumerate(list(cols)[1:]):
+            got = table.getDependentColumnAtIndex(k).to_numpy()
+            assert np.allclose(got, cols[label], rtol=1e-6, atol=1e-6), (name, label)
+
+
 def test_centre_of_pressure_and_free_torque(monkeypatch):
     """Heel (x 0, z 0.01) 300 N up and 20 N forward, toe (x 0.2, z 0) 100 N up: the centre of
     pressure is at x = 0.05, the torque about it is 300*(-0.05) + 100*0.15 - 0.01*20 + ... ."""
