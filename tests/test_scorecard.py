@@ -150,3 +150,39 @@ def test_an_idle_stability_controller_is_penalised():
     active = score(obj, on)
     assert score(obj, dict(on, tau_s_idle=2.0)) == pytest.approx(active - 6.0)
     assert score(obj, dict(on, tau_s_idle=None)) == pytest.approx(active - 6.0)  # unmeasured
+
+
+def test_passive_effort_and_the_torque_budget(body, flat):
+    """A gait that rests on a range limit: 100 N m passive at the right ankle half the time
+    against 10 N m of muscle all the time; muscle effort stays small, the passive measure and the
+    budget's passive share say where the torque comes from."""
+    from cpg_mujoco.analysis import torque_budget
+
+    tr = _gait(body)
+    t = tr["time"]
+    active = np.zeros((len(t), 7))
+    active[:, 5] = 10.0  # ankle_r muscle (joint order: trunk, hip_r, hip_l, knee_r, knee_l, ankle_r, ankle_l)
+    passive = np.zeros((len(t), 7))
+    passive[(t % 1.0) < 0.5, 5] = -100.0
+    tr = dict(tr, torque_active=active, torque_passive=passive)
+    steady = t >= 5.0
+    dist = tr["cog"][steady, 0][-1] - tr["cog"][steady, 0][0]
+    assert scorecard.effort(tr, 5.0) == pytest.approx(100.0 * steady.sum() * DT / dist)
+    assert scorecard.passive_effort(tr, 5.0) == pytest.approx(1e4 * 0.5 * steady.sum() * DT / dist,
+                                                              rel=1e-3)
+    b = torque_budget(tr, 5.0)
+    assert b["ankle_r"]["passive_peak"] == 100.0 and b["ankle_r"]["muscle_peak"] == 10.0
+    assert b["ankle_r"]["passive_share"] == pytest.approx(50.0 / 60.0, rel=1e-3)
+    assert b["hip_r"]["passive_share"] == 0.0 and b["hip_r"]["muscle_peak"] == 0.0
+
+
+def test_the_objective_charges_passive_effort():
+    from cpg_mujoco.objective import Objective, score
+
+    on = dict(diverged=False, duration=20.0, distance=20.0, speed=1.0, upright=0.0, stride_cv=0.0,
+              stance=0.6, fell=False, passive_effort=2.0e4)
+    obj = Objective(duration=20.0, passive_effort=1.5)
+    free = score(Objective(duration=20.0), on)
+    assert score(obj, on) == pytest.approx(free - 1.5 * 2.0)
+    assert score(obj, dict(on, passive_effort=None)) == pytest.approx(free - 15.0)  # unmeasured
+    assert Objective.from_table({"passive_effort": 1.0}).passive_effort == 1.0

@@ -91,6 +91,27 @@ def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
     return out
 
 
+def torque_budget(traj: dict, skip: float = 5.0) -> dict:
+    """Per joint, after `skip` seconds: the largest muscle torque (active + braking) and passive
+    joint-range torque (N m), their mean magnitudes, and the passive share of the mean total
+    magnitude. A share far from 0 says the gait leans on the joints' range limits (the ankle's
+    dorsiflexion stop, the hip's extension stop) where a human uses muscle."""
+    steady = traj["time"] >= skip
+    if steady.sum() < 2:
+        return {}
+    muscle = (traj["torque_active"] + traj["torque_stability"])[steady]
+    passive = traj["torque_passive"][steady]
+    out = {}
+    for joint in trajectory.BY_NAME["torque_passive"].columns[0]:
+        c = trajectory.column("torque_passive", joint)
+        m, p = np.abs(muscle[:, trajectory.column("torque_active", joint)]), np.abs(passive[:, c])
+        total = m.mean() + p.mean()
+        out[joint] = {"muscle_peak": float(m.max()), "passive_peak": float(p.max()),
+                      "muscle_mean": float(m.mean()), "passive_mean": float(p.mean()),
+                      "passive_share": float(p.mean() / total) if total > 0 else 0.0}
+    return out
+
+
 def stability_activity(traj: dict, scenario, skip: float = 10.0) -> dict:
     """How the stability controller acts after `skip` seconds (eq. 4 and 5):
     - tau_s range, the fraction of time it sits at a clip (0 or stability.tau_s_max);

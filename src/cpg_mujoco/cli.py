@@ -284,6 +284,12 @@ def _report_gait(sc, traj, metrics, run) -> None:
               f"time, eq. 5 changes it {act['changes_per_second']:.1f} times/s, brake on "
               f"{100 * act['brake_on_fraction']:.0f}%, clipped by the ankle ceiling "
               f"{100 * act['brake_clipped_fraction']:.0f}% of that")
+    budget = m["torque_budget"]
+    if budget:
+        print("torque from the joints' range limits (passive share of the mean |torque|; peak "
+              "passive / peak muscle N m): " + ", ".join(
+                  f"{j} {100 * r['passive_share']:.0f}% ({r['passive_peak']:.0f}/{r['muscle_peak']:.0f})"
+                  for j, r in budget.items() if not j.endswith("_l")))
     print(format_table(m["scorecard"]))
     if "stairs" in m:
         from .stairs import format_report

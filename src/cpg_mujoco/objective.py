@@ -47,6 +47,10 @@ with blocks that no longer do their job):
                            enough strides) counts feature_cap, so falling is never cheaper than
                            walking badly
     - w_effort * min(E / effort_reference, 10)   E = squared muscle torques integrated per metre
+    - w_passive_effort * min(E_p / effort_reference, 10)   E_p = the same of the passive
+                 joint-range torques: stage E's gait rests on the ankle's dorsiflexion stop (145 N m
+                 passive against 21 N m of muscle) and the hip's extension stop, which the muscle
+                 effort alone makes free (docs/identification.md)
     - w_tau_s * (fraction of time tau_s sits at 0 or tau_s_max
                  + fraction of braking time the ankle's ceiling clips the brake), after
                  `tau_s_skip` s (eq. 5 must act; unmeasured: 2)
@@ -105,6 +109,7 @@ class Objective:
     scorecard_skip: float = 5.0
     effort: float = 0.0
     effort_reference: float = 1.0e4
+    passive_effort: float = 0.0
     tau_s: float = 0.0
     tau_s_skip: float = 10.0
     tau_s_idle: float = 0.0
@@ -176,6 +181,8 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         terms["bad_landings"] = st["bad_landings"] if st else 0
     if obj is not None and obj.effort > 0:
         terms["effort"] = scorecard_mod.effort(traj, obj.scorecard_skip)
+    if obj is not None and obj.passive_effort > 0:
+        terms["passive_effort"] = scorecard_mod.passive_effort(traj, obj.scorecard_skip)
     if obj is not None and (obj.tau_s > 0 or obj.tau_s_idle > 0):
         act = stability_activity(traj, sc, obj.tau_s_skip)
         measured = act["at_clip_fraction"] is not None
@@ -203,6 +210,9 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     if obj.effort > 0:
         e = on["effort"]
         s -= obj.effort * (10.0 if e is None else min(e / obj.effort_reference, 10.0))
+    if obj.passive_effort > 0:
+        e = on["passive_effort"]
+        s -= obj.passive_effort * (10.0 if e is None else min(e / obj.effort_reference, 10.0))
     if obj.tau_s > 0:
         c = on["tau_s_clip"]
         s -= obj.tau_s * (2.0 if c is None else c)

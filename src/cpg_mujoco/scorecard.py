@@ -223,21 +223,32 @@ def penalty(card: dict, cap: float = 3.0) -> float:
     return float(total)
 
 
-def effort(traj: dict, skip: float = 5.0) -> float | None:
-    """Sum of squared muscle torques (active + braking) integrated over time per metre walked,
-    (N m)^2 s / m, after `skip` seconds: the effort measure of neuromechanical gait optimisations
-    (e.g. Ackermann & van den Bogert 2010 use squared activations; torques here)."""
+def _squared_per_metre(traj: dict, tau_of, skip: float) -> float | None:
+    """Sum over joints of tau^2 integrated over time per metre walked, after `skip` seconds."""
     t = traj["time"]
     steady = t >= skip
     if steady.sum() < 2:
         return None
     dt = t[1] - t[0]
-    x = traj["cog"][steady, 0]
+    x = traj["cog"][steady, trajectory_record.column("cog", "x")]
     dist = x[-1] - x[0]
     if dist <= 0.1:
         return None
-    tau = (traj["torque_active"] + traj["torque_stability"])[steady]
-    return float((tau ** 2).sum() * dt / dist)
+    return float((tau_of(traj)[steady] ** 2).sum() * dt / dist)
+
+
+def effort(traj: dict, skip: float = 5.0) -> float | None:
+    """Sum of squared muscle torques (active + braking) integrated over time per metre walked,
+    (N m)^2 s / m, after `skip` seconds: the effort measure of neuromechanical gait optimisations
+    (e.g. Ackermann & van den Bogert 2010 use squared activations; torques here)."""
+    return _squared_per_metre(traj, lambda tr: tr["torque_active"] + tr["torque_stability"], skip)
+
+
+def passive_effort(traj: dict, skip: float = 5.0) -> float | None:
+    """The same measure of the passive joint-range torques (torques.passive_torque: a joint
+    beyond its human range of motion), (N m)^2 s / m: a gait that rests on its range limits
+    instead of its muscles scores high here while `effort` stays low."""
+    return _squared_per_metre(traj, lambda tr: tr["torque_passive"], skip)
 
 
 def format_table(card: dict) -> str:
