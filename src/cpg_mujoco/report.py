@@ -104,7 +104,7 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
                  f"{n_pass}/{len(card['features'])}" + (f" (fails: {', '.join(failed)})" if failed
                                                         else ""), not failed))
     tg = r["taga_ground"]
-    rows.append((f"walk on Taga's spring-damper ground for {tg['duration']:g} s",
+    rows.append((f"walk on Taga's spring-damper ground for {tg['duration']:.0f} s",
                  f"{tg['distance']:.1f} m" + (f", fell at {tg['fall_time']:.1f} s" if tg["fell"]
                                               else ""), not tg["fell"]))
     comp = tg.get("compare")
@@ -116,7 +116,7 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
     if t91 is not None:
         period = t91.get("stride_period_steady") or t91.get("stride_period")
         got = (f"fell at {t91['fall_time']:.2f} s after {t91['distance']:.1f} m" if t91["fell"] else
-               f"{t91['distance']:.1f} m in {t91['duration']:g} s at {t91['mean_speed']:.2f} m/s"
+               f"{t91['distance']:.1f} m in {t91['duration']:.0f} s at {t91['mean_speed']:.2f} m/s"
                + (f", stride period {period:.3f} s" if period else ""))
         rows.append(("literature check: Taga 1991's walker with his published values "
                      "(docs/taga1991.md) walks the whole run", got, not t91["fell"]))
