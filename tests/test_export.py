@@ -48,9 +48,10 @@ def test_mot_files_parse_with_the_header_opensim_reads(bundle, tmp_path):
     assert np.allclose(loads["l_ground_force_vy"], fz[:, 1] + fz[:, 3], rtol=1e-6, atol=1e-4)
 
 
-def test_opensims_own_readers_load_both_files(bundle, tmp_path):
+def test_opensims_own_readers_load_both_files(bundle, tmp_path, monkeypatch):
     """OpenSim's Storage and TimeSeriesTable (the opensim package, a test dependency) read the
     motion and the external loads with the same rows, labels and values as export.read_mot."""
+    monkeypatch.chdir(tmp_path)  # OpenSim writes opensim.log into the working folder
     opensim = pytest.importorskip("opensim")
     assert cli.main(["export", str(bundle), "--format", "mot", "--out", str(tmp_path / "w.mot")]) == 0
     for name, degrees in (("w.mot", True), ("w_grf.mot", False)):
