@@ -8,10 +8,10 @@ phase, each repeat in a fresh process as the command runs (min over `repeats`): 
 run path, loading the scenario, building the model and the batch (the first Simulation of a
 process also loads the compiled loop from numba's cache), simulating, the metrics (gait,
 scorecard, isolated rhythm generator, stability activity), writing trajectory.npz and the panels;
-what the command takes beyond their sum is the interpreter's start and exit. The shares are of
+what the command takes beyond their sum is the interpreter's start and exit and the bundle's
+own bookkeeping (replacing the previous bundle, scenario.json, metrics.json). The shares are of
 the phases' sum, measured in one run, so they hold on a noisy machine where the absolute times
-do not. Target (not a test): a warm 60 s run of
-flat_walk in under 3 s, figures included.
+do not. Target (not a test): a warm 60 s run of flat_walk in under 3 s, figures included.
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-m", "cpg_mujoco.cli"]
 
 
@@ -101,7 +100,7 @@ def main() -> None:
           "machine, absolute times do not):")
     for k, v in best.items():
         print(f"  {k:<50} {v:6.2f} s  {100 * v / total:5.1f}%")
-    print(f"  {'interpreter start and exit (the rest)':<50} {min(runs) - total:6.2f} s")
+    print(f"  {'the rest (interpreter, bundle bookkeeping)':<50} {min(runs) - total:6.2f} s")
     print(f"  simulated {args.duration:g} s per wall second of the whole run: "
           f"{args.duration / min(runs):.1f}; of the simulation alone: "
           f"{args.duration / best['simulate']:.1f}")

@@ -207,12 +207,10 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
         s += obj.fall_bonus
     if obj.scorecard > 0:
         s -= obj.scorecard * on["scorecard"]
-    if obj.effort > 0:
-        e = on["effort"]
-        s -= obj.effort * (10.0 if e is None else min(e / obj.effort_reference, 10.0))
-    if obj.passive_effort > 0:
-        e = on["passive_effort"]
-        s -= obj.passive_effort * (10.0 if e is None else min(e / obj.effort_reference, 10.0))
+    for weight, key in ((obj.effort, "effort"), (obj.passive_effort, "passive_effort")):
+        if weight > 0:
+            e = on[key]
+            s -= weight * (10.0 if e is None else min(e / obj.effort_reference, 10.0))
     if obj.tau_s > 0:
         c = on["tau_s_clip"]
         s -= obj.tau_s * (2.0 if c is None else c)
