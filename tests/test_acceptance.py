@@ -22,7 +22,7 @@ def _distance(sim, i):
 
 
 def test_flat_pair_walks_with_the_controller_and_falls_without():
-    # Without the controller the walker falls after 7.2 m (the paper: about 6 m; the
+    # Without the controller the walker falls after 3.4 m (the paper: about 6 m; the
     # identification aimed at 3-15 m, docs/identification.md).
     sim = _walk(["flat_walk.toml", "flat_walk_no_stability.toml"], 20.0)
     assert not sim.outcome(0).fell and _distance(sim, 0) > 15.0
@@ -44,4 +44,5 @@ def test_flat_walk_60_s_and_its_scorecard():
     assert PASSING <= passed
 
 
-PASSING = {"speed", "cadence", "flight_intervals", "swing_knee_flexion", "com_excursion"}
+PASSING = {"speed", "cadence", "stance_fraction", "flight_intervals", "thigh_excursion",
+           "com_excursion", "swing_toe_height", "torque_at_ceiling"}

@@ -167,15 +167,16 @@ def test_reward_rewards_speed_near_the_target_and_low_effort():
         while not ts.last():
             ts = env.step(action)
             r.append(ts.reward)
-        return np.mean(r[-50:]), env.physics.cog_velocity()[0]
+        return np.mean(r[-50:]), float(ts.observation["mean_speed"][0])
 
     zero = np.zeros(8)
-    at_gait, _ = mean_reward(1.25, zero)  # about the plain gait's own speed (1.23-1.27 m/s)
-    too_fast, _ = mean_reward(2.0, zero)
+    _, own = mean_reward(1.37, zero)  # the plain gait's own speed over its last second
+    at_gait, _ = mean_reward(own, zero)
+    too_fast, _ = mean_reward(own + 0.75, zero)
     assert at_gait > 0.8 and too_fast < 0.2
     small = np.full(8, 0.01)
-    costly, _ = mean_reward(1.25, np.r_[np.full(7, 0.01), 0.6])
-    assert costly < mean_reward(1.25, small)[0]
+    costly, _ = mean_reward(own, np.r_[np.full(7, 0.01), 0.6])
+    assert costly < mean_reward(own, small)[0]
 
 
 def test_camera_0_tracks_the_whole_body():

@@ -243,11 +243,16 @@ def _analyze(args) -> int:
     limit_cycle.figure(traj, stats, run / "limit_cycle.png", f"{sc['meta.name']}: limit cycle")
     fl = stats.get("floquet", {}).get("largest") if stats.get("floquet") else None
     print(f"{stats['strides']} strides; period variation over the last {args.last}: "
-          f"{_sig(stats['period_variation'], 3)}; returns shrink: {stats['returns_shrink']} "
+          f"{_percent(stats['period_variation'])}; returns shrink: {stats['returns_shrink']} "
           f"(contraction {_sig(stats.get('return_contraction_per_stride'), 3)} per stride); "
           f"largest Floquet multiplier: {_sig(fl, 3)}")
     _report_gait(sc, traj, metrics, run)
     return 0
+
+
+def _percent(x) -> str:
+    """A fraction as a percentage with two decimals; '-' when not measured."""
+    return "-" if x is None else f"{100 * x:.2f}%"
 
 
 PAIR_NAMES = ("trunk", "right hip", "left hip", "right knee", "left knee", "right ankle", "left ankle")
