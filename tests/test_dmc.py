@@ -173,7 +173,8 @@ def test_reward_rewards_speed_near_the_target_and_low_effort():
     _, own = mean_reward(1.37, zero)  # the plain gait's own speed over its last second
     at_gait, _ = mean_reward(own, zero)
     too_fast, _ = mean_reward(own + 0.75, zero)
-    assert at_gait > 0.8 and too_fast < 0.2
+    # linear beyond the band: 0.5 at target/2 off, so (1 + 5 * 0.5) / 6 = 0.58 there
+    assert at_gait > 0.95 and too_fast < 0.75
     small = np.full(8, 0.01)
     costly, _ = mean_reward(own, np.r_[np.full(7, 0.01), 0.6])
     assert costly < mean_reward(own, small)[0]

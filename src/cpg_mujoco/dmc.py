@@ -26,25 +26,27 @@ RandomState), so episodes differ and a seed reproduces them; sigma = 0 gives the
 
 Reward, in [0, 1] per step (0 after a fall, which ends the episode with discount 0):
 
-    reward = upright * speed * effort
+    reward = upright * effort * (1 + 5 * speed) / 6     (dm_control's suite/walker.py form)
     upright = tolerance(pelvis height, bounds=(fall height + 0.25 m, inf), margin=0.25)
     speed   = tolerance(mean forward COM speed over the last second (EMA, 1 s time constant),
-                        bounds=target_speed +- 0.05 m/s, margin=0.3 m/s, gaussian, 0.1 at margin)
+                        bounds=target_speed +- 0.05 m/s, margin=target_speed / 2, linear,
+                        0.5 at the margin)
     effort  = 1 - mean(a**2) / 2          (a: the normalised action)
 
 target_speed (task_kwargs, default 1.37 m/s, adults' free walking speed in the project's human
-norms, data/human_gait.toml) is above the plain CPG gait's speed (about 1.23 m/s), so doing nothing is not optimal; the averaged speed is in the observation
-("mean_speed") so the reward is a function of what the agent sees. Baseline returns, 1000 control
-steps (10 s) or to the fall, 10 seeds (benchmarks/dmc_baselines.py; maximum 1000):
+norms, data/human_gait.toml) is above the plain CPG gait's speed (about 0.94 m/s), so doing nothing
+is not optimal; the averaged speed is in the observation ("mean_speed") so the reward is a function
+of what the agent sees. Baseline returns, 1000 control steps (10 s) or to the fall, 10 seeds
+(benchmarks/dmc_baselines.py; maximum 1000):
 
-    task               zero action             uniform random actions
-    walk               833.1 +- 29.5 (0/10 fell)   240.9 +- 103.2 (10/10 fell)
-    walk_no_stability  610.9 +- 47.8 (10/10 fell)  217.1 +- 86.3 (10/10 fell)
-    stairs             213.1 +- 11.4 (10/10 fell)  162.6 +- 41.2 (10/10 fell)
+    task               zero action                 uniform random actions
+    walk               794.2 +- 3.0 (0/10 fell)    147.8 +- 64.7 (10/10 fell)
+    walk_no_stability  292.4 +- 37.4 (10/10 fell)  144.5 +- 58.5 (10/10 fell)
+    stairs             284.4 +- 1.7 (10/10 fell)   144.2 +- 58.2 (10/10 fell)
 
-(mean +- std over seeds 0-9). The plain gait scores 0.83 of the maximum: it walks about 0.14 m/s
-slower than the target. (With the previous flat gait, constant u0 offsets changed its speed by
-0.05 m/s at most: reaching the target is left to what a policy learns.)
+(mean +- std over seeds 0-9). The plain gait scores 0.79 of the maximum: it walks about 0.4 m/s
+slower than the target, and a sixth of the reward is for staying up at all, as in the suite's
+walker. Reaching the target is left to what a policy learns.
 """
 
 from __future__ import annotations
@@ -77,7 +79,8 @@ MAX_U0_OFFSET = 2.0  # u0 offset at |a| = 1
 SCALE = np.array([MAX_RESIDUAL_TORQUE] * len(JOINTS) + [MAX_U0_OFFSET])
 TARGET_SPEED = 1.37  # m/s: adults' free walking speed (data/human_gait.toml, Perry & Burnfield 2010)
 SPEED_BAND = 0.05  # m/s either side of the target: full speed reward
-SPEED_MARGIN = 0.3  # m/s beyond the band: speed reward 0.1
+# Beyond the band the speed reward falls linearly, to 0.5 at target_speed / 2 beyond it, as in
+# dm_control's suite/walker.py (move reward: margin move_speed / 2, value 0.5, linear).
 SPEED_TIME_CONSTANT = 1.0  # s, of the averaged speed the reward uses (about one stride)
 SIGMA = 0.02  # rad, initial pitch and joint angle perturbation
 _X, _Z, _PITCH = (QPOS.index(c) for c in ("x", "z", "pitch"))  # the trajectory's qpos columns
@@ -179,8 +182,9 @@ class CPGWalk(base.Task):
                                     margin=0.25)
         speed = rewards.tolerance(self._mean_speed, bounds=(self.target_speed - SPEED_BAND,
                                                             self.target_speed + SPEED_BAND),
-                                  margin=SPEED_MARGIN, value_at_margin=0.1, sigmoid="gaussian")
-        return float(upright * speed * self._effort)
+                                  margin=self.target_speed / 2, value_at_margin=0.5,
+                                  sigmoid="linear")
+        return float(upright * self._effort * (1.0 + 5.0 * speed) / 6.0)
 
     def get_termination(self, physics):
         if physics.fallen():
