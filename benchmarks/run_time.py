@@ -9,7 +9,9 @@ run path, loading the scenario, building the model and the batch (the first Simu
 process also loads the compiled loop from numba's cache), simulating, the metrics (gait,
 scorecard, isolated rhythm generator, stability activity), writing trajectory.npz and the panels;
 what the command takes beyond their sum is the interpreter's start and exit and the bundle's
-own bookkeeping (replacing the previous bundle, scenario.json, metrics.json). The shares are of
+own bookkeeping (replacing the previous bundle, scenario.json, metrics.json), less what the
+command overlaps (it imports scipy.signal and matplotlib on a second thread while the simulation
+runs, which the sequential phases here cannot show). The shares are of
 the phases' sum, measured in one run, so they hold on a noisy machine where the absolute times
 do not. Target (not a test): a warm 60 s run of flat_walk in under 3 s, figures included.
 """
@@ -100,7 +102,10 @@ def main() -> None:
           "machine, absolute times do not):")
     for k, v in best.items():
         print(f"  {k:<50} {v:6.2f} s  {100 * v / total:5.1f}%")
-    print(f"  {'the rest (interpreter, bundle bookkeeping)':<50} {min(runs) - total:6.2f} s")
+    # The command imports scipy.signal and matplotlib on a second thread during the simulation
+    # (cli._prefetch_imports); the phases here run one after another, so "the rest" is net of
+    # that overlap and can be negative.
+    print(f"  {'the rest (interpreter, bookkeeping; less the overlap)':<50} {min(runs) - total:6.2f} s")
     print(f"  simulated {args.duration:g} s per wall second of the whole run: "
           f"{args.duration / min(runs):.1f}; of the simulation alone: "
           f"{args.duration / best['simulate']:.1f}")

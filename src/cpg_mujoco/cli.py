@@ -84,6 +84,23 @@ def _load_source(source: str, duration):
     return _override(sc, {"simulation.duration": duration}, {"simulation.duration": "--duration"})
 
 
+def _prefetch_imports(figures: bool):
+    """Import what the bundle's metrics and figures need (scipy.signal for the scorecard's
+    low-pass filter, matplotlib for the figures: together about 1 s) on a second thread while the
+    simulation runs: the step loop runs compiled without the GIL, so the imports overlap with it
+    on another core. Returns the started thread; join it before writing the bundle."""
+    import threading
+
+    def work():
+        import scipy.signal  # noqa: F401
+        if figures:
+            from . import figures as _figures  # noqa: F401
+
+    thread = threading.Thread(target=work, name="cpg-walk-prefetch", daemon=True)
+    thread.start()
+    return thread
+
+
 def _run(args) -> int:
     from .recorder import check_output_dir, write_bundle
     from .simulation import Simulation
@@ -94,7 +111,9 @@ def _run(args) -> int:
     check_output_dir(args.out, args.overwrite)
     _memory(args, 1, sc, None)
     sim = Simulation(sc)
+    prefetch = _prefetch_imports(figures=not args.no_figures)
     sim.run(progress=not args.quiet)
+    prefetch.join()
     m = write_bundle(sim, args.out, overwrite=args.overwrite, figures=not args.no_figures)
     if m["diverged"]:
         print(f"cpg-walk: simulation diverged at t = {m['fall_time']:.4f} s ({m['fall_detail']}); "
