@@ -201,11 +201,14 @@ def test_stair_terms_reward_steps_climbed_and_penalise_bad_landings():
     from cpg_mujoco.objective import Objective, score, walk_terms
 
     obj = Objective(duration=5.0, steps=3.0, bad_landing=1.0)
-    sc = scenario.load(ROOT / "scenarios" / "identified" / "stairs_s1.toml")
+    # Stage S1's adaptation on a 5 cm stair: today's flat gait lands cleanly on one step and
+    # badly on others before it falls, so both terms are exercised.
+    sc = scenario.load(ROOT / "scenarios" / "identified" / "stairs_s1.toml").with_overrides(
+        {"ground.stairs.rise": 0.05})
     sim = Simulation([sc])
     sim.run(obj.duration)
     on = walk_terms(sim, 0, obj)
-    assert on["steps_climbed"] >= on["steps_landed"] >= 1  # stage S1 lands on the stair, falls
+    assert on["steps_climbed"] >= on["steps_landed"] >= 1 and on["bad_landings"] >= 1
     plain = score(Objective(duration=5.0), on)
     assert score(obj, on) == pytest.approx(plain + 3.0 * on["steps_landed"] - on["bad_landings"])
     assert "steps_climbed" not in walk_terms(sim, 0, Objective(duration=5.0))

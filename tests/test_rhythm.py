@@ -116,7 +116,7 @@ def test_a_network_whose_hips_sit_still_does_not_count_as_oscillating():
 
 
 def test_flat_walks_rhythm_generator_oscillates_at_the_hips():
-    # flat_walk.toml (stage E): both hip pairs oscillate on their own, without feedback or body.
+    # flat_walk.toml (stage G): both hip pairs oscillate on their own, without feedback or body.
     from conftest import FLAT_WALK
     from cpg_mujoco import scenario
     from cpg_mujoco.rhythm import scenario_behaviour
