@@ -79,3 +79,43 @@ def test_ankle_terms_switch_with_contact():
     S = feedback(th=th, heel=heel, toe=toe, ron=0, lon=1)
     assert S[10] == pytest.approx(Q[7] * 0.1)  # right swing: foot angle, toe plantarflexed
     assert S[12] == pytest.approx(Q[8] * (0.25 - 0.2))  # left stance: x_f4 - x_f1
+
+
+def test_knee_from_stance_shank_is_tagas_knee_input_and_zero_leaves_appendix_2():
+    """feedback.knee_from_stance_shank k (docs/model.md): S7 -= k s_lon (th6 - pi/2), S9 -= k
+    s_ron (th5 - pi/2); k = 0 gives appendix 2's S exactly."""
+    rng = np.random.default_rng(3)
+    th, dth = rng.normal(1.5, 0.3, 8), rng.normal(0, 1, 8)
+    args = (np.array((0.3, -0.1)), np.array((0.5, 0.1)))
+    for ron, lon in ((1, 0), (0, 1), (1, 1)):
+        plain, with_zero, with_k = np.empty(14), np.empty(14), np.empty(14)
+        sensory_input(th, dth, *args, ron, lon, Q, 0.55 * math.pi, ALPHA0, plain)
+        sensory_input(th, dth, *args, ron, lon, Q, 0.55 * math.pi, ALPHA0, with_zero, 0.0)
+        sensory_input(th, dth, *args, ron, lon, Q, 0.55 * math.pi, ALPHA0, with_k, 2.0)
+        assert np.array_equal(plain, with_zero)
+        delta = with_k - plain
+        assert delta[6] == pytest.approx(-2.0 * lon * (th[5] - HALF_PI))
+        assert delta[8] == pytest.approx(-2.0 * ron * (th[4] - HALF_PI))
+        assert np.allclose(delta[7], -delta[6]) and np.allclose(delta[9], -delta[8])
+        assert np.allclose(np.delete(delta, [6, 7, 8, 9]), 0.0)
+
+
+def test_knee_from_stance_shank_a_leaning_back_stance_shank_flexes_the_other_knee():
+    # left foot down, its shank leaning back (th6 < pi/2, just after heel strike): right knee flexor
+    th = [0.55 * math.pi, HALF_PI, HALF_PI, HALF_PI, HALF_PI, HALF_PI - 0.2, ALPHA0, ALPHA0]
+    S = np.empty(14)
+    sensory_input(np.array(th), np.zeros(8), np.zeros(2), np.full(2, 0.25), 0, 1, Q,
+                  0.55 * math.pi, ALPHA0, S, 3.0)
+    assert S[6] == pytest.approx(0.6) and S[7] == pytest.approx(-0.6)
+
+
+def test_knee_from_stance_shank_is_optional_and_range_checked():
+    from conftest import FLAT_WALK
+    from cpg_mujoco import scenario
+
+    sc = scenario.load(FLAT_WALK)
+    assert "knee_from_stance_shank" not in sc.data["feedback"]  # left out: the data as before
+    assert sc.with_overrides({"feedback.knee_from_stance_shank": 2.5})[
+        "feedback.knee_from_stance_shank"] == 2.5
+    with pytest.raises(scenario.ScenarioError, match="feedback.knee_from_stance_shank"):
+        sc.with_overrides({"feedback.knee_from_stance_shank": 50.0})

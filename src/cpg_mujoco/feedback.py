@@ -25,8 +25,14 @@ from .gait_state import global_state
 
 
 @njit(cache=True)
-def sensory_input(th, dth, heel_x, toe_x, right_on, left_on, q, trunk_reference, foot_flat, S):
-    """Fill S (14) from the body state; q holds q1..q9 (index 0..8); trunk_reference in rad."""
+def sensory_input(th, dth, heel_x, toe_x, right_on, left_on, q, trunk_reference, foot_flat, S,
+                  knee_from_stance_shank=0.0):
+    """Fill S (14) from the body state; q holds q1..q9 (index 0..8); trunk_reference in rad.
+
+    knee_from_stance_shank (an addition, not in appendix 2; 0 leaves appendix 2's S7, S9 exactly):
+    Taga's 1991 knee input, gain a5 there (cpg_mujoco.feedback_taga1991): each knee pair also
+    receives -k (th_shank - pi/2) of the other leg's shank while that leg's foot is on the ground,
+    so the swing knee's drive follows the stance leg's progress."""
     xf1, xf2 = heel_x[0], heel_x[1]
     xf3, xf4 = toe_x[0], toe_x[1]
     ron, lon = float(right_on), float(left_on)
@@ -38,6 +44,9 @@ def sensory_input(th, dth, heel_x, toe_x, right_on, left_on, q, trunk_reference,
     s5 = q[3] * (xf1 - xf2) + q[4] * (th[3] - 1.5707963267948966) + q[5] * loff * dth[3]
     s7 = -q[6] * roff * dth[4]
     s9 = -q[6] * loff * dth[5]
+    if knee_from_stance_shank != 0.0:
+        s7 -= knee_from_stance_shank * lon * (th[5] - 1.5707963267948966)
+        s9 -= knee_from_stance_shank * ron * (th[4] - 1.5707963267948966)
     s11 = roff * q[7] * (th[6] - foot_flat) + ron * q[8] * (xf3 - xf2)
     s13 = loff * q[7] * (th[7] - foot_flat) + lon * q[8] * (xf4 - xf1)
     k = 0
@@ -55,6 +64,9 @@ SCHEMA = {
         **{f"q{i}": _f(-1e4, 1e4) for i in range(1, 10)},
         "trunk_reference": _f(0.0, 1.0, "x pi rad"),
         "foot_flat_angle": _f(-math.pi, math.pi, "rad"),
+        # Not in the paper: Taga's 1991 knee input (sensory_input; docs/model.md). Optional, so
+        # files that leave it out resolve to the same data as before.
+        "knee_from_stance_shank": _f(-20.0, 20.0, "per rad", default=0.0, optional=True),
     },
 }
 
@@ -65,6 +77,7 @@ class PARAMS(NamedTuple):
     foot_flat_angle: np.ndarray  # rad, alpha0 of the feet's absolute angles th7, th8
     taga1991: np.ndarray  # 1.0: Taga's 1991 feedback (model.variant), 0.0: appendix 2's
     a: np.ndarray  # (8) Taga's a1..a8 (zero for the paper's variant)
+    knee_from_stance_shank: np.ndarray  # Taga's a5 term added to the paper's knee input
 
 
 STATE = ()
@@ -75,7 +88,8 @@ def pack(sc, body) -> PARAMS:
     taga = variant(sc) == "taga1991"
     return PARAMS(np.array([fb[f"q{i}"] for i in range(1, 10)], float),
                   fb["trunk_reference"] * math.pi, fb["foot_flat_angle"], float(taga),
-                  np.array(sc["taga1991.a"], float) if taga else np.zeros(8))
+                  np.array(sc["taga1991.a"], float) if taga else np.zeros(8),
+                  float(fb.get("knee_from_stance_shank", 0.0)))
 
 
 def initial(sc) -> dict:
@@ -89,4 +103,5 @@ def sense(i, P, S, X):
         feedback_taga1991.sensory_input(X.th, X.dth, X.on[0], X.on[1], P.a[i], X.feedback)
         return
     sensory_input(X.th, X.dth, X.heel_x, X.toe_x, X.on[0], X.on[1], P.q[i],
-                  P.trunk_reference[i], P.foot_flat_angle[i], X.feedback)
+                  P.trunk_reference[i], P.foot_flat_angle[i], X.feedback,
+                  P.knee_from_stance_shank[i])
