@@ -83,11 +83,21 @@ class Bench:
                                   "simulation.record_interval": sc["simulation.timestep"]})] * n
         kw = {"threads": threads} if "threads" in inspect.signature(Simulation).parameters else {}
         self.threaded = bool(kw)
-        self.sim = sim = Simulation(scs, seeds=list(range(n)), **kw)
+        # Seeds 0.. in order; a perturbed start that falls while settling (a few in 20 of today's
+        # gait do) is replaced by the next unused seed, so the batch is n walkers, the same each run.
+        seeds, spare = list(range(n)), n
+        for _ in range(10):
+            sim = Simulation(scs, seeds=seeds, **kw)
+            sim.advance(int(round(settle / sim.dt)), record=False)
+            fell = np.flatnonzero(sim.state.status != RUNNING)
+            if not len(fell):
+                break
+            for k in fell:
+                seeds[k], spare = spare, spare + 1
+        else:
+            raise SystemExit(f"simulations keep falling while settling ({settle} s); lower --settle")
+        self.sim = sim
         self.n, self.threads, self.models = n, threads, [b.model for b in sim.bodies]
-        sim.advance(int(round(settle / sim.dt)), record=False)
-        if not (sim.state.status == RUNNING).all():
-            raise SystemExit(f"a simulation fell while settling ({settle} s); lower --settle")
         self.snap = [mujoco.MjData(m) for m in self.models]
         for m, d, s in zip(self.models, sim.datas, self.snap):
             mujoco.mj_copyData(s, m, d)
