@@ -89,7 +89,8 @@ def pack(sc, body) -> PARAMS:
     return PARAMS(np.array([fb[f"q{i}"] for i in range(1, 10)], float),
                   fb["trunk_reference"] * math.pi, fb["foot_flat_angle"], float(taga),
                   np.array(sc["taga1991.a"], float) if taga else np.zeros(8),
-                  float(fb.get("knee_from_stance_shank", 0.0)))
+                  float(fb.get("knee_from_stance_shank",
+                               SCHEMA["feedback"]["knee_from_stance_shank"].default)))
 
 
 def initial(sc) -> dict:
