@@ -11,7 +11,8 @@ scorecard, isolated rhythm generator, stability activity), writing trajectory.np
 what the command takes beyond their sum is the interpreter's start and exit and the bundle's
 own bookkeeping (replacing the previous bundle, scenario.json, metrics.json), less what the
 command overlaps (it imports scipy.signal and matplotlib on a second thread while the simulation
-runs, which the sequential phases here cannot show). The shares are of
+runs, and draws the panels in a forked child while the metrics are computed, which the
+sequential phases here cannot show) and less the interpreter's teardown it skips. The shares are of
 the phases' sum, measured in one run, so they hold on a noisy machine where the absolute times
 do not. Target (not a test): a warm 60 s run of flat_walk in under 3 s, figures included.
 """

@@ -98,3 +98,33 @@ def test_trajectory_npz_carries_column_names_and_units(sim, tmp_path):
         old = {k: z[k] for k in z.files if k not in trajectory.LABEL_KEYS}
     np.savez(out / "trajectory.npz", **old)
     assert read_labels(out) == {} and read_bundle(out)[1].keys() == traj.keys()
+
+
+def test_panels_drawn_in_a_child_arrive_and_their_failure_is_reported_here(sim, tmp_path,
+                                                                          monkeypatch):
+    import cpg_mujoco.recorder as recorder
+
+    out = tmp_path / "run"
+    write_bundle(sim, out)  # the panels are drawn in a forked child beside the metrics
+    assert {"stick.png", "neurons.png", "phase.png", "scorecard.png"} <= {p.name for p in out.iterdir()}
+
+    def broken(*_args):
+        raise ValueError("no ink")
+
+    monkeypatch.setattr(recorder, "_panels", broken)
+    with pytest.raises(RuntimeError, match="drawing the figures failed.*no ink"):
+        write_bundle(sim, tmp_path / "again")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # nothing half-written
+
+
+def test_the_console_script_leaves_a_complete_bundle_after_its_fast_exit(tmp_path):
+    import sys
+
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", "run", "flat_walk", "--out",
+                        str(out), "--duration", "0.2", "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "walked" in r.stdout and json.loads((out / "metrics.json").read_text())["duration"] > 0
+    bad = subprocess.run([sys.executable, "-m", "cpg_mujoco.cli", "run", "flat_walk", "--out",
+                          str(out), "--duration", "0.2", "--quiet"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--overwrite" in bad.stderr  # the code survives the exit

@@ -96,7 +96,19 @@ def _prefetch_imports(figures: bool):
         if figures:
             from . import figures as _figures  # noqa: F401
 
-    thread = threading.Thread(target=work, name="cpg-walk-prefetch", daemon=True)
+    # The simulation thread takes the GIL back after each chunk of steps; the importing thread
+    # would keep it for the interpreter's switch interval (5 ms) each time: a 60 s run waited
+    # about 0.8 s so. A shorter interval while the imports run.
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(min(interval, 2e-4))
+
+    def work_then_restore():
+        try:
+            work()
+        finally:
+            sys.setswitchinterval(interval)
+
+    thread = threading.Thread(target=work_then_restore, name="cpg-walk-prefetch", daemon=True)
     thread.start()
     return thread
 
@@ -597,5 +609,23 @@ def _guarded(p, argv) -> int:
                     "the traceback)", 1)
 
 
+FAST_EXIT = ("run",)  # commands whose outputs are all written and closed when main returns
+
+
+def entry() -> None:
+    """The console script (and `python -m cpg_mujoco.cli`): main(), then exit. After `run` the
+    process leaves without the interpreter's teardown of its modules (numba, LLVM, MuJoCo,
+    matplotlib, scipy): that teardown took 0.4-0.6 s of a 3.6 s warm 60 s run and serves
+    nothing once the bundle is in place (benchmarks/run_time.py). main() itself returns
+    normally, so in-process callers (the tests) are unaffected."""
+    argv = sys.argv[1:]
+    code = main(argv)
+    if argv[:1] and argv[0] in FAST_EXIT:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -148,6 +148,11 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-", dir=out.parent))
     tmp.chmod(0o755)  # mkdtemp makes it private; a bundle is an ordinary folder
     try:
+        drawing = None
+        if figures:  # the panels need only the run's outcome: drawn beside the metrics
+            first = gait_metrics(traj, outcome)
+            drawing = _draw_aside(lambda: _panels(body, traj, tmp,
+                                                  f"{sc['meta.name']}: {_summary(first)}", sc))
         metrics = run_metrics(sc, body, traj, outcome)
         metrics.update(
             scenario=sc["meta.name"],
@@ -167,10 +172,9 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
                  foot_flat_angle=np.float64(body.foot_flat_angle))
         (tmp / "scenario.json").write_text(json.dumps(sc.data, indent=1))
         if figures:
-            title = f"{sc['meta.name']}: {_summary(metrics)}"
-            _panels(body, traj, tmp, title, sc)
             scorecard.figure(traj, body, sc, tmp / "scorecard.png", SCORECARD_SKIP,
                              card=metrics["scorecard"])
+            drawing.join()
         (tmp / MARKER).write_text(f"cpg-walk result bundle, cpg_mujoco {__version__}\n")
         # metrics.json last: its presence marks a complete bundle even inside the temp folder.
         (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1))
@@ -185,9 +189,70 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
         else:
             tmp.rename(out)
     except BaseException:
+        if drawing is not None:
+            drawing.stop()
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return metrics
+
+
+class _Aside:
+    """Work done in a forked child while this process goes on (the figures of a bundle beside its
+    metrics: a warm 60 s run spends about as long on each). Where fork is missing, or the
+    child cannot start, the work runs here when joined. join() waits and raises, in this
+    process, what failed in the child (its last line; the traceback as the exception's note)."""
+
+    def __init__(self, work):
+        self.work, self.pid = work, None
+        if not hasattr(os, "fork"):
+            return
+        self.err = tempfile.TemporaryFile()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        try:
+            pid = os.fork()
+        except OSError:
+            return
+        if pid == 0:  # the child: do the work, report a failure, never return into the caller
+            code = 0
+            try:
+                work()
+            except BaseException:
+                import traceback
+
+                self.err.write(traceback.format_exc().encode())
+                self.err.flush()
+                code = 1
+            finally:
+                os._exit(code)
+        self.pid = pid
+
+    def join(self):
+        if self.pid is None:
+            self.work()
+            return
+        _, status = os.waitpid(self.pid, 0)
+        self.pid = None
+        if os.waitstatus_to_exitcode(status) != 0:
+            self.err.seek(0)
+            tb = self.err.read().decode().strip()
+            exc = RuntimeError("drawing the figures failed: "
+                               + (tb.splitlines()[-1] if tb else f"exit status {status}"))
+            exc.add_note("in the drawing process:\n" + tb)
+            raise exc
+
+    def stop(self):
+        if self.pid is not None:
+            try:
+                os.kill(self.pid, 9)
+                os.waitpid(self.pid, 0)
+            except OSError:
+                pass
+            self.pid = None
+
+
+def _draw_aside(work) -> _Aside:
+    return _Aside(work)
 
 
 def _panels(body, traj, folder, title, sc):
