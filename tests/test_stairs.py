@@ -66,8 +66,9 @@ def _block(**kw):
     init = adaptation.initial(sc)
     S = type("S", (), {k: np.asarray(v)[None] for k, v in init.items()})
     X = type("X", (), dict(on=np.array([1, 1, 0]), heel_x=np.array([2.5, 2.0]),
-                           toe_x=np.array([2.75, 2.25]), cog_v=np.array([1.0, 0.0]),
-                           feedback=np.zeros(14)))
+                           toe_x=np.array([2.75, 2.25]), heel_z=np.zeros(2),
+                           toe_z=np.zeros(2), cog_v=np.array([1.0, 0.0]),
+                           cog_z=np.array([0.97]), feedback=np.zeros(14)))
     return P, S, X
 
 
@@ -106,6 +107,51 @@ def test_no_effect_when_disabled_or_far_or_flat():
     assert adaptation.pack(flat, None).enabled == 0.0
 
 
+def test_visually_guided_clearance_acts_on_the_height_deficit_near_a_riser():
+    P, S, X = _block(lift_hip=10.0, lift_knee=30.0, lift_look=0.3, margin=0.05)
+    _step(P, S, X)
+    X.on[1] = 0  # the left foot swings, its toe 0.75 m before the first riser: too far
+    _step(P, S, X)
+    assert not X.feedback.any()
+    X.heel_x[1], X.toe_x[1], X.toe_z[1], X.heel_z[1] = 2.6, 2.85, 0.10, 0.04  # 0.15 m before it
+    _step(P, S, X)
+    deficit = 0.17 + 0.05 - 0.04  # below the edge + margin by the lower of heel and toe
+    assert X.feedback[4] == pytest.approx(10.0 * deficit)
+    assert X.feedback[8] == pytest.approx(30.0 * deficit)
+    X.toe_z[1] = X.heel_z[1] = 0.25  # above edge + margin: nothing
+    _step(P, S, X)
+    assert not X.feedback.any()
+    # the foot aims at tread 1 (its nominal landing 2.625 + 0.5 is nearest its centre): once its
+    # heel is over tread 1 the next riser (0.34 m) is not its to clear
+    assert S.adapt_leg[0, 1, 4] == pytest.approx(3.14)
+    X.heel_x[1], X.toe_x[1] = 3.02, 3.27
+    X.heel_z[1] = X.toe_z[1] = 0.2
+    _step(P, S, X)
+    assert not X.feedback.any()
+    S.adapt_leg[0, 1, 4] = 3.42  # aimed at tread 2: the second edge (0.34 m) is
+    _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(10.0 * (0.34 + 0.05 - 0.2))
+
+
+def test_placement_ends_the_swing_past_its_target_and_support_lifts_the_stance():
+    P, S, X = _block(place_gain=20.0, support_hip=5.0, support_knee=8.0, support_height=0.95)
+    X.heel_x[:], X.toe_x[:] = [3.0, 2.6], [3.25, 2.85]  # right on tread 1, left behind
+    X.heel_z[:], X.toe_z[:] = [0.17, 0.0], [0.17, 0.0]
+    _step(P, S, X)
+    assert S.adapt_step[0] > 0.0  # the step length, measured at the right's touch-down
+    # the right stance foot on tread 1 with the COG 0.97 - 0.17 = 0.80 m above it: support
+    low = 0.95 - (0.97 - 0.17)
+    assert X.feedback[3] == pytest.approx(5.0 * low) and X.feedback[7] == pytest.approx(8.0 * low)
+    X.on[1] = 0  # the left lifts off and aims at a tread; it passes its target
+    _step(P, S, X)
+    target = S.adapt_leg[0, 1, 4]
+    assert math.isfinite(target)
+    X.heel_x[1], X.toe_x[1] = target + 0.05 - 0.125, target + 0.05 + 0.125
+    X.heel_z[1] = X.toe_z[1] = 0.5
+    _step(P, S, X)
+    assert X.feedback[5] == pytest.approx(20.0 * 0.05)
+
+
 def test_landing_metric_on_synthetic_strikes():
     # treads from 3.0, 0.28 deep, 10 steps, 5 m landing; foot 0.25 m
     heel = np.array([2.5, 3.30, 3.56, 3.80, 5.60, 6.0])
@@ -129,3 +175,19 @@ def test_stairs_sections_only_on_stairs_runs():
     assert stairs.format_report(None, None) == ""
     assert set(stairs.norms()["features"]) == {"peak_hip_flexion", "peak_knee_flexion",
                                                 "stance_fraction"}
+
+
+def test_next_tread_aim_climbs_one_tread_per_step():
+    f = getattr(adaptation.next_tread_target, "py_func", adaptation.next_tread_target)
+    # stairs from 3.0, treads 0.28, 10 steps; foot 0.25 m, margin 0.02
+    before = 3.0 - 0.125 - 0.02
+    assert f(2.5, 2.0, 0.25, 3.0, 0.28, 10.0, 0.02) == 2.5  # fits before the first riser
+    assert f(2.9, 2.4, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(before)
+    assert f(3.3, 2.8, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(3.14)  # tread 1, not 2
+    assert f(3.9, 3.14, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(3.42)  # from 1 to 2
+    assert f(3.5, 3.14, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(3.42)  # also when short
+    top = 3.0 + 9 * 0.28 + 0.125 + 0.02
+    assert f(6.0, 3.0 + 8.5 * 0.28, 0.25, 3.0, 0.28, 10.0, 0.02) == pytest.approx(top)
+    assert f(7.0, 6.0, 0.25, 3.0, 0.28, 10.0, 0.02) == 7.0  # on the landing: unchanged
+    P, S, X = _block(aim="next")
+    assert P.aim_next[0] == 1.0 and _block()[0].aim_next[0] == 0.0

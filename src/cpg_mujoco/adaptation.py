@@ -18,14 +18,25 @@ Per leg (0 right, 1 left), with its foot midpoint m = (heel + toe) / 2 and foot 
 - at lift-off, the next riser ahead of the toe at distance d; the discrete movement starts when
   the time to contact d / max(x_cg', v_min) is below `trigger_time` (the stairs are in view);
 - the step it aims at: nominal landing n = m_other + s (s the walker's latest step length, measured
-  at each heel strike), target = landing_target(n, ...) (the nearest tread centre, or the approach
-  or the landing where n already fits there); step error e = target - n;
+  at each heel strike), target = landing_target(n, ...) (aim "nearest": the nearest tread centre,
+  or the approach or the landing where n already fits there) or next_tread_target (aim "next":
+  the tread above the stance foot's); step error e = target - n;
 - during the first `pulse` s of that swing (the phase gate):
       hip flexor  += hip_clearance * (rise + margin) + step_gain * e
       knee flexor += knee_clearance * (rise + margin)
       ankle flexor += ankle_clearance * (rise + margin)       (dorsiflexion: toe clearance)
 - during the first `push_duration` s of a stance on a tread above the floor (not the landing's
   far part): hip and knee extensors += push_gain * rise.
+Closed-loop terms beside the discrete movement (vision guiding the limb during the step, Patla,
+J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
+- clearance: while a foot swings with its toe within `lift_look` of the next riser ahead of its
+  heel (or straddling its edge), up to the riser of the step it aims at, and the lower of heel
+  and toe is below that edge + margin by D:
+      hip flexor += lift_hip * D,  knee flexor += lift_knee * D;
+- placement: once the swing foot's midpoint is past the tread centre it aims at by P:
+      hip extensor += place_gain * P (ends the swing over the tread);
+- support: while a foot stands on a tread and the COG is less than `support_height` above it,
+  by L: hip extensor += support_hip * L, knee extensor += support_knee * L.
 
 Zero effect where it sees no stairs: with `enabled = false` or flat terrain `drive` returns before
 it touches anything; with no stair in view its drive is exactly 0 and nothing is added.
@@ -56,6 +67,10 @@ NAME = "adaptation"
 SCHEMA = {
     "adaptation": OptionalTable({
         "enabled": Spec("bool", default=False),
+        # where a swing foot aims on the stairs: "nearest", the tread centre nearest its nominal
+        # landing; "next", the tread above the stance foot's, as humans climb (one tread per
+        # step, Riener et al. 2002; McFadyen & Winter 1988)
+        "aim": Spec("choice", choices=("nearest", "next"), default="nearest"),
         # time to contact with the next riser below which the discrete movement starts (de Rugy
         # et al. 2002: regulation from time to contact); to be identified
         "trigger_time": _f(0.0, 10.0, "s", default=1.0),
@@ -74,6 +89,23 @@ SCHEMA = {
         # drive per metre of rise to the stance leg's hip and knee extensors; to be identified
         "push_gain": _f(-1e3, 1e3, "per m", default=0.0),
         "push_duration": _f(0.0, 2.0, "s", default=0.2),
+        # visually guided clearance (feedback, besides the discrete pulse): while a swing foot is
+        # within `lift_look` of the next riser ahead of its heel and lower than its edge +
+        # margin, drive per metre of that height deficit to the swing hip and knee flexors
+        # (Patla 2003: vision guides the limb over an obstacle during the step); to be identified
+        "lift_look": _f(0.0, 1.0, "m", default=0.3),
+        "lift_hip": _f(-1e3, 1e3, "per m", default=0.0),
+        "lift_knee": _f(-1e3, 1e3, "per m", default=0.0),
+        # foot placement: drive per metre the swing foot's midpoint has passed its target (the
+        # tread centre it aims at) to the swing hip extensor, which ends the swing there;
+        # to be identified
+        "place_gain": _f(-1e3, 1e3, "per m", default=0.0),
+        # support on the stairs: drive per metre the COG is below `support_height` above the
+        # stance foot to the stance leg's hip and knee extensors (the pull-up as feedback);
+        # support_height: the flat gait's COG height above the ground (docs/stairs.md)
+        "support_height": _f(0.5, 1.5, "m", default=0.95),
+        "support_hip": _f(-1e3, 1e3, "per m", default=0.0),
+        "support_knee": _f(-1e3, 1e3, "per m", default=0.0),
     }),
 }
 KEYS = SCHEMA["adaptation"]
@@ -92,6 +124,7 @@ def settings(sc) -> dict:
 
 class PARAMS(NamedTuple):
     enabled: np.ndarray  # 1.0 on (and stairs in the scenario), 0.0 off
+    aim_next: np.ndarray  # 1.0: aim at the tread above the stance foot's; 0.0: the nearest
     start_x: np.ndarray  # m, the first riser
     rise: np.ndarray  # m
     tread: np.ndarray  # m
@@ -106,25 +139,36 @@ class PARAMS(NamedTuple):
     step_gain: np.ndarray  # per m
     push_gain: np.ndarray  # per m
     push_duration: np.ndarray  # s
+    lift_look: np.ndarray  # m
+    lift_hip: np.ndarray  # per m
+    lift_knee: np.ndarray  # per m
+    place_gain: np.ndarray  # per m
+    support_height: np.ndarray  # m
+    support_hip: np.ndarray  # per m
+    support_knee: np.ndarray  # per m
 
 
 STATE = ("adapt_drive", "adapt_leg", "adapt_step")
-# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 4) per leg: was on
+# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 5) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
-# error of this swing (m); adapt_step: the latest measured step length (m, 0 before the first)
+# error of this swing (m), its target (x of the foot midpoint, m; inf: none); adapt_step: the latest measured step length (m, 0 before the first)
 
 
 def pack(sc, body) -> PARAMS:
     a, st = settings(sc), sc["ground.stairs"]
     on = a["enabled"] and sc["ground.terrain"] == "stairs"
-    return PARAMS(float(on), st["start_x"], st["rise"], st["tread"], float(st["count"]),
+    return PARAMS(float(on), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"], float(st["count"]),
                   landing_length(st), a["trigger_time"], a["margin"], a["pulse"],
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
-                  a["push_gain"], a["push_duration"])
+                  a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
+                  a["lift_knee"], a["place_gain"], a["support_height"],
+                  a["support_hip"], a["support_knee"])
 
 
 def initial(sc) -> dict:
-    return dict(adapt_drive=np.zeros(14), adapt_leg=np.zeros((2, 4)),
+    leg = np.zeros((2, 5))
+    leg[:, 4] = math.inf  # no target before the first lift-off
+    return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0))
 
 
@@ -159,6 +203,28 @@ def landing_target(nominal, foot, start_x, tread, count, margin):
     return best
 
 
+@njit(cache=True)
+def next_tread_target(nominal, stance_mid, foot, start_x, tread, count, margin):
+    """Where the swing foot's midpoint should land when it climbs one tread per step: from the
+    approach, as landing_target (the last spot before the first riser or the centre of tread 1,
+    whichever is nearer its nominal landing); from tread k (1..count-1), the centre of tread k+1,
+    or the first spot on the landing above the last one; from the landing, unchanged."""
+    if stance_mid < start_x:
+        if count < 2.0:
+            return landing_target(nominal, foot, start_x, tread, count, margin)
+        before = start_x - 0.5 * foot - margin
+        if nominal <= before:
+            return nominal
+        first = start_x + 0.5 * tread
+        return before if nominal - before < abs(first - nominal) else first
+    k = math.floor((stance_mid - start_x) / tread) + 1.0
+    if k > count - 1.0:
+        return nominal
+    if k + 1.0 > count - 1.0:
+        return start_x + (count - 1.0) * tread + 0.5 * foot + margin
+    return start_x + (k + 0.5) * tread
+
+
 @kernel
 def drive(i, P, S, X, dt):
     """The drive of simulation i into S.adapt_drive, added to X.feedback (after feedback.sense)."""
@@ -184,11 +250,20 @@ def drive(i, P, S, X, dt):
             ahead = next_riser(X.toe_x[leg], P.start_x[i], P.tread[i], P.count[i]) - X.toe_x[leg]
             g[2] = 1.0 if ahead < P.trigger_time[i] * max(X.cog_v[0], V_MIN) else 0.0
             g[3] = 0.0
+            g[4] = math.inf
             if S.adapt_step[i] > 0.0:
                 nominal = 0.5 * (X.heel_x[other] + X.toe_x[other]) + S.adapt_step[i]
                 foot = X.toe_x[leg] - X.heel_x[leg]
-                g[3] = landing_target(nominal, foot, P.start_x[i], P.tread[i], P.count[i],
-                                      P.margin[i]) - nominal
+                if P.aim_next[i] > 0.0:
+                    target = next_tread_target(nominal, 0.5 * (X.heel_x[other] + X.toe_x[other]),
+                                               foot, P.start_x[i], P.tread[i], P.count[i],
+                                               P.margin[i])
+                else:
+                    target = landing_target(nominal, foot, P.start_x[i], P.tread[i],
+                                            P.count[i], P.margin[i])
+                g[3] = target - nominal
+                if target != nominal:  # aimed at a tread
+                    g[4] = target
         else:
             g[1] += dt
         g[0] = 1.0 if on else 0.0
@@ -196,9 +271,33 @@ def drive(i, P, S, X, dt):
             d[HIP_FLEX[leg]] += P.hip_clearance[i] * c + P.step_gain[i] * g[3]
             d[KNEE_FLEX[leg]] += P.knee_clearance[i] * c
             d[ANKLE_FLEX[leg]] += P.ankle_clearance[i] * c
+        if not on:
+            edge = next_riser(X.heel_x[leg], P.start_x[i], P.tread[i], P.count[i])
+            if g[4] != math.inf:  # aimed at a step: clear its riser, not those beyond it
+                aim = math.floor((g[4] - P.start_x[i]) / P.tread[i])  # riser index of the target
+                if aim < 0.0:
+                    edge = math.inf
+                else:
+                    edge = min(edge, P.start_x[i] + min(aim, P.count[i] - 1.0) * P.tread[i])
+                    if X.heel_x[leg] >= edge:
+                        edge = math.inf  # the heel is over the target step
+            if edge - X.toe_x[leg] < P.lift_look[i]:  # near the riser, or straddling its edge
+                k = math.floor((edge - P.start_x[i]) / P.tread[i] + 0.5) + 1.0
+                low = min(X.heel_z[leg], X.toe_z[leg])
+                deficit = k * P.rise[i] + P.margin[i] - low
+                if deficit > 0.0:
+                    d[HIP_FLEX[leg]] += P.lift_hip[i] * deficit
+                    d[KNEE_FLEX[leg]] += P.lift_knee[i] * deficit
+            if mid > g[4]:
+                d[HIP_EXT[leg]] += P.place_gain[i] * (mid - g[4])
         if (on and g[1] < P.push_duration[i] and mid > P.start_x[i]
                 and mid < last_riser + P.tread[i]):
             d[HIP_EXT[leg]] += P.push_gain[i] * P.rise[i]
             d[KNEE_EXT[leg]] += P.push_gain[i] * P.rise[i]
+        if on and mid > P.start_x[i] and mid < last_riser + P.tread[i]:
+            low = X.cog_z[0] - min(X.heel_z[leg], X.toe_z[leg]) - P.support_height[i]
+            if low < 0.0:
+                d[HIP_EXT[leg]] -= P.support_hip[i] * low
+                d[KNEE_EXT[leg]] -= P.support_knee[i] * low
     for k in range(d.shape[0]):
         X.feedback[k] += d[k]

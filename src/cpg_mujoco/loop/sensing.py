@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .._kernel import kernel
-from ..body import SA_COG_VEL, SA_POS, absolute_angles
+from ..body import SA_COG, SA_COG_VEL, SA_POS, absolute_angles
 
 Io = namedtuple("Io", "qpos qvel sens ctrl xfrc")  # one simulation's MjData arrays (xfrc flat)
 # qpos/qvel of the 7 joints, sensors, 6 x foot body, 6 x shank body (xfrc_applied rows)
@@ -20,7 +20,9 @@ Layout = namedtuple("Layout", "jq jd sadr foot_rows shank_rows")
 Signals = namedtuple("Signals", [
     "th", "dth",  # (8) the paper's absolute angles th1..th8 and their rates
     "heel_x", "toe_x",  # (2) x of the right, left heel (x_f1, x_f2) and toe (x_f3, x_f4)
+    "heel_z", "toe_z",  # (2) their heights (the environment adaptation's view of the feet)
     "cog_v",  # (2) COG velocity x, z
+    "cog_z",  # (1) COG height
     "on",  # (3) int: right foot on the ground, left foot on the ground, global state
     "y",  # (14) neuron outputs f(u)
     "q", "dq",  # (7) joint angles and rates, pair order
@@ -39,7 +41,8 @@ def layout(body) -> Layout:
 @njit(cache=True)
 def signals():
     """Scratch signals of one step (reused over steps and simulations)."""
-    return Signals(np.empty(8), np.empty(8), np.empty(2), np.empty(2), np.empty(2),
+    return Signals(np.empty(8), np.empty(8), np.empty(2), np.empty(2), np.empty(2), np.empty(2),
+                   np.empty(2), np.empty(1),
                    np.zeros(3, np.int64), np.empty(14), np.empty(7), np.empty(7), np.zeros(2),
                    np.empty(14), np.empty(14), np.empty(14))
 
@@ -53,5 +56,9 @@ def sense(io, L, foot_flat_angle, X):
     X.heel_x[1] = s[a[SA_POS + 1]]
     X.toe_x[0] = s[a[SA_POS + 2]]
     X.toe_x[1] = s[a[SA_POS + 3]]
+    for k in range(2):  # framepos sensors: x, y, z
+        X.heel_z[k] = s[a[SA_POS + k] + 2]
+        X.toe_z[k] = s[a[SA_POS + 2 + k] + 2]
     X.cog_v[0] = s[a[SA_COG_VEL]]
     X.cog_v[1] = s[a[SA_COG_VEL] + 2]
+    X.cog_z[0] = s[a[SA_COG] + 2]
