@@ -62,13 +62,14 @@ def test_landing_target_aims_at_tread_centres():
 
 def _block(**kw):
     sc = scenario.load(STAIRS).with_overrides({f"adaptation.{k}": v for k, v in kw.items()})
-    P = adaptation.PARAMS(*(np.atleast_1d(np.asarray(v, float)) for v in adaptation.pack(sc, None)))
+    P = adaptation.PARAMS(*(np.asarray(v, float)[None] for v in adaptation.pack(sc, None)))
     init = adaptation.initial(sc)
     S = type("S", (), {k: np.asarray(v)[None] for k, v in init.items()})
     X = type("X", (), dict(on=np.array([1, 1, 0]), heel_x=np.array([2.5, 2.0]),
                            toe_x=np.array([2.75, 2.25]), heel_z=np.zeros(2),
                            toe_z=np.zeros(2), cog_v=np.array([1.0, 0.0]),
-                           cog_z=np.array([0.97]), feedback=np.zeros(14)))
+                           cog_x=np.array([2.3]), cog_z=np.array([0.97]),
+                           feedback=np.zeros(14)))
     return P, S, X
 
 
@@ -191,3 +192,38 @@ def test_next_tread_aim_climbs_one_tread_per_step():
     assert f(7.0, 6.0, 0.25, 3.0, 0.28, 10.0, 0.02) == 7.0  # on the landing: unchanged
     P, S, X = _block(aim="next")
     assert P.aim_next[0] == 1.0 and _block()[0].aim_next[0] == 0.0
+
+
+def test_stair_mode_adds_its_tonic_drive_on_the_stairs_only():
+    P, S, X = _block(mode_lead=0.5, mode_exit=0.5, mode_tau=0.01,
+                     mode_flexor={"trunk": 0.0, "hip": 1.0, "knee": 2.0, "ankle": 0.0},
+                     mode_extensor={"trunk": 0.0, "hip": 0.0, "knee": -1.0, "ankle": 3.0})
+    _step(P, S, X)  # COG 0.7 m before the first riser: outside the lead
+    assert not X.feedback.any() and S.adapt_mode[0] == 0.0
+    X.cog_x[0] = 2.8
+    for _ in range(100):  # 0.1 s = 10 time constants
+        _step(P, S, X)
+    level = S.adapt_mode[0]
+    assert level == pytest.approx(1.0, abs=1e-4)
+    want = np.zeros(14)
+    want[[2, 4]], want[[6, 8]], want[[7, 9]], want[[11, 13]] = 1.0, 2.0, -1.0, 3.0
+    np.testing.assert_allclose(X.feedback, level * want)
+    X.cog_x[0] = 3.0 + 9 * 0.28 + 0.6  # past the last riser by more than mode_exit: it decays
+    for _ in range(100):
+        _step(P, S, X)
+    assert S.adapt_mode[0] < 1e-4
+
+
+def test_a_foot_aimed_before_the_first_riser_is_lifted_only_if_it_overshoots():
+    P, S, X = _block(lift_hip=10.0, lift_look=0.5, margin=0.05)
+    X.heel_x[:], X.toe_x[:] = [2.3, 1.85], [2.55, 2.1]
+    _step(P, S, X)  # both down: the step length 0.45 m is measured
+    X.on[1] = 0  # the left lifts off: nominal 2.425 + 0.45 = 2.875, nearest the spot before 3.0
+    _step(P, S, X)
+    assert S.adapt_leg[0, 1, 4] == pytest.approx(3.0 - 0.125 - 0.05)
+    X.heel_x[1], X.toe_x[1] = 2.6, 2.85  # 0.15 m before the riser, aimed before it: no lift
+    _step(P, S, X)
+    assert not X.feedback.any()
+    X.heel_x[1], X.toe_x[1] = 2.72, 2.97  # its toe overshoots to within the margin: lifted
+    _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))

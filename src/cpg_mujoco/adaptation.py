@@ -30,8 +30,9 @@ Per leg (0 right, 1 left), with its foot midpoint m = (heel + toe) / 2 and foot 
 Closed-loop terms beside the discrete movement (vision guiding the limb during the step, Patla,
 J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
 - clearance: while a foot swings with its toe within `lift_look` of the next riser ahead of its
-  heel (or straddling its edge), up to the riser of the step it aims at, and the lower of heel
-  and toe is below that edge + margin by D:
+  heel (or straddling its edge), until its heel is over the step it aims at (aimed before the
+  first riser: only once its toe is within `margin` of it), and the lower of heel and toe is
+  below that edge + margin by D:
       hip flexor += lift_hip * D,  knee flexor += lift_knee * D;
 - placement: once the swing foot's midpoint is past the tread centre it aims at by P:
       hip extensor += place_gain * P (ends the swing over the tread);
@@ -57,7 +58,7 @@ from numba import njit
 
 from ._kernel import kernel
 from .environment import landing_length
-from .schema import POS, OptionalTable, Spec, filled
+from .schema import JOINT_TYPE_OF, JOINT_TYPES, POS, OptionalTable, Spec, filled
 from .schema import number as _f
 
 NAME = "adaptation"
@@ -106,6 +107,15 @@ SCHEMA = {
         "support_height": _f(0.5, 1.5, "m", default=0.95),
         "support_hip": _f(-1e3, 1e3, "per m", default=0.0),
         "support_knee": _f(-1e3, 1e3, "per m", default=0.0),
+        # the stair mode: a tonic drive added to every flexor and extensor neuron of a joint type
+        # (a descending command that changes the gait, as Taga's tonic input u0 changes its
+        # speed) while the COG is on the stairs: from `mode_lead` m before the first riser to
+        # `mode_exit` m past the last; the mode's level follows with time constant mode_tau
+        "mode_lead": _f(0.0, 3.0, "m", default=1.0),
+        "mode_exit": _f(0.0, 3.0, "m", default=0.5),
+        "mode_tau": _f(unit="s", hi=5.0, default=0.3, **POS),
+        "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
+        "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
 }
 KEYS = SCHEMA["adaptation"]
@@ -115,6 +125,7 @@ HIP_FLEX, HIP_EXT = (2, 4), (3, 5)
 KNEE_FLEX, KNEE_EXT = (6, 8), (7, 9)
 ANKLE_FLEX = (10, 12)
 V_MIN = 0.1  # m/s: the speed under which the time to contact is taken at this speed
+STEP_MIN = 0.1  # m: shorter "steps" (a foot set down again after a bounce) are not step lengths
 
 
 def settings(sc) -> dict:
@@ -146,12 +157,17 @@ class PARAMS(NamedTuple):
     support_height: np.ndarray  # m
     support_hip: np.ndarray  # per m
     support_knee: np.ndarray  # per m
+    mode_lead: np.ndarray  # m
+    mode_exit: np.ndarray  # m
+    mode_tau: np.ndarray  # s
+    mode_drive: np.ndarray  # (14) the stair mode's tonic drive of each neuron at level 1
 
 
-STATE = ("adapt_drive", "adapt_leg", "adapt_step")
+STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 5) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
-# error of this swing (m), its target (x of the foot midpoint, m; inf: none); adapt_step: the latest measured step length (m, 0 before the first)
+# error of this swing (m), its target (x of the foot midpoint, m; inf: none); adapt_step: the
+# latest measured step length (m, 0 before the first); adapt_mode: the stair mode's level (0..1)
 
 
 def pack(sc, body) -> PARAMS:
@@ -162,14 +178,24 @@ def pack(sc, body) -> PARAMS:
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
-                  a["support_hip"], a["support_knee"])
+                  a["support_hip"], a["support_knee"], a["mode_lead"], a["mode_exit"],
+                  a["mode_tau"], mode_drive(a))
+
+
+def mode_drive(a: dict) -> np.ndarray:
+    """The stair mode's drive of the 14 neurons (pair order: flexor 2j, extensor 2j+1)."""
+    d = np.zeros(14)
+    for j, t in enumerate(JOINT_TYPE_OF):
+        d[2 * j] = a["mode_flexor"][JOINT_TYPES[t]]
+        d[2 * j + 1] = a["mode_extensor"][JOINT_TYPES[t]]
+    return d
 
 
 def initial(sc) -> dict:
     leg = np.zeros((2, 5))
     leg[:, 4] = math.inf  # no target before the first lift-off
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
-                adapt_step=np.float64(0.0))
+                adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0))
 
 
 @njit(cache=True)
@@ -242,7 +268,7 @@ def drive(i, P, S, X, dt):
         other = 1 - leg
         if on and g[0] == 0.0:  # touch-down: the step just made
             step = mid - 0.5 * (X.heel_x[other] + X.toe_x[other])
-            if step > 0.0:
+            if step > STEP_MIN:  # a step, not a foot set down again where it was
                 S.adapt_step[i] = step
             g[1] = 0.0
         elif not on and g[0] != 0.0:  # lift-off: the discrete movement may start
@@ -273,14 +299,14 @@ def drive(i, P, S, X, dt):
             d[ANKLE_FLEX[leg]] += P.ankle_clearance[i] * c
         if not on:
             edge = next_riser(X.heel_x[leg], P.start_x[i], P.tread[i], P.count[i])
-            if g[4] != math.inf:  # aimed at a step: clear its riser, not those beyond it
-                aim = math.floor((g[4] - P.start_x[i]) / P.tread[i])  # riser index of the target
-                if aim < 0.0:
+            if g[4] < P.start_x[i]:  # aimed before the first riser: only if its toe overshoots
+                if X.toe_x[leg] < P.start_x[i] - P.margin[i]:
                     edge = math.inf
-                else:
-                    edge = min(edge, P.start_x[i] + min(aim, P.count[i] - 1.0) * P.tread[i])
-                    if X.heel_x[leg] >= edge:
-                        edge = math.inf  # the heel is over the target step
+            elif g[4] != math.inf:  # aimed at a step: once the heel is over it, nothing to clear
+                riser = P.start_x[i] + min(math.floor((g[4] - P.start_x[i]) / P.tread[i]),
+                                           P.count[i] - 1.0) * P.tread[i]
+                if X.heel_x[leg] >= riser:
+                    edge = math.inf
             if edge - X.toe_x[leg] < P.lift_look[i]:  # near the riser, or straddling its edge
                 k = math.floor((edge - P.start_x[i]) / P.tread[i] + 0.5) + 1.0
                 low = min(X.heel_z[leg], X.toe_z[leg])
@@ -299,5 +325,9 @@ def drive(i, P, S, X, dt):
             if low < 0.0:
                 d[HIP_EXT[leg]] -= P.support_hip[i] * low
                 d[KNEE_EXT[leg]] -= P.support_knee[i] * low
+    inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
+              and X.cog_x[0] < last_riser + P.mode_exit[i])
+    S.adapt_mode[i] += dt / P.mode_tau[i] * ((1.0 if inside else 0.0) - S.adapt_mode[i])
     for k in range(d.shape[0]):
+        d[k] += S.adapt_mode[i] * P.mode_drive[i, k]
         X.feedback[k] += d[k]

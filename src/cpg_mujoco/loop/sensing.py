@@ -22,7 +22,7 @@ Signals = namedtuple("Signals", [
     "heel_x", "toe_x",  # (2) x of the right, left heel (x_f1, x_f2) and toe (x_f3, x_f4)
     "heel_z", "toe_z",  # (2) their heights (the environment adaptation's view of the feet)
     "cog_v",  # (2) COG velocity x, z
-    "cog_z",  # (1) COG height
+    "cog_x", "cog_z",  # (1) COG position x, height
     "on",  # (3) int: right foot on the ground, left foot on the ground, global state
     "y",  # (14) neuron outputs f(u)
     "q", "dq",  # (7) joint angles and rates, pair order
@@ -42,7 +42,7 @@ def layout(body) -> Layout:
 def signals():
     """Scratch signals of one step (reused over steps and simulations)."""
     return Signals(np.empty(8), np.empty(8), np.empty(2), np.empty(2), np.empty(2), np.empty(2),
-                   np.empty(2), np.empty(1),
+                   np.empty(2), np.empty(1), np.empty(1),
                    np.zeros(3, np.int64), np.empty(14), np.empty(7), np.empty(7), np.zeros(2),
                    np.empty(14), np.empty(14), np.empty(14))
 
@@ -61,4 +61,5 @@ def sense(io, L, foot_flat_angle, X):
         X.toe_z[k] = s[a[SA_POS + 2 + k] + 2]
     X.cog_v[0] = s[a[SA_COG_VEL]]
     X.cog_v[1] = s[a[SA_COG_VEL] + 2]
+    X.cog_x[0] = s[a[SA_COG]]
     X.cog_z[0] = s[a[SA_COG] + 2]
