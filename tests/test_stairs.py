@@ -227,3 +227,14 @@ def test_a_foot_aimed_before_the_first_riser_is_lifted_only_if_it_overshoots():
     X.heel_x[1], X.toe_x[1] = 2.72, 2.97  # its toe overshoots to within the margin: lifted
     _step(P, S, X)
     assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))
+
+
+def test_perturbed_starts_on_stairs_count_the_climbs():
+    from cpg_mujoco.experiments import perturbed_starts
+
+    sc = scenario.load(STAIRS)
+    r = perturbed_starts(sc, n=2, sigma=0.01, duration=0.5)
+    assert r["climbed"] == 0 and r["fraction_climbed"] == 0.0 and r["bad_landings"] == 0
+    assert all(run["climbed"] is False and run["steps_climbed"] == 0 for run in r["runs"])
+    flat = perturbed_starts(scenario.load(FLAT), n=1, sigma=0.01, duration=0.2)
+    assert "climbed" not in flat and "climbed" not in flat["runs"][0]

@@ -380,6 +380,9 @@ def _starts(args) -> int:
         res.append(r)
         print(f"{r['scenario']}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
               f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
+        if "climbed" in r:
+            print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked the landing; "
+                  f"{r['bad_landings']} bad landings in all")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0
