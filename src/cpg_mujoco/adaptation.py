@@ -42,6 +42,10 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
 Zero effect where it sees no stairs: with `enabled = false` or flat terrain `drive` returns before
 it touches anything; with no stair in view its drive is exactly 0 and nothing is added.
 
+Its length (over 300 lines) is the design written out beside the code, the schema with the
+source of each key, and one kernel: the terms act on shared per-leg state within one step, so
+they stay in one place.
+
 As a block of the step loop (docs/controller_blocks.md): parameters [adaptation] (an optional
 table: files without it resolve as before; every gain defaults to 0, "to be identified"), state
 the drive and each leg's phase, `drive` its one kernel (after feedback.sense, adding to
@@ -321,10 +325,10 @@ def drive(i, P, S, X, dt):
             d[HIP_EXT[leg]] += P.push_gain[i] * P.rise[i]
             d[KNEE_EXT[leg]] += P.push_gain[i] * P.rise[i]
         if on and mid > P.start_x[i] and mid < last_riser + P.tread[i]:
-            low = X.cog_z[0] - min(X.heel_z[leg], X.toe_z[leg]) - P.support_height[i]
-            if low < 0.0:
-                d[HIP_EXT[leg]] -= P.support_hip[i] * low
-                d[KNEE_EXT[leg]] -= P.support_knee[i] * low
+            short = P.support_height[i] - (X.cog_z[0] - min(X.heel_z[leg], X.toe_z[leg]))
+            if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
+                d[HIP_EXT[leg]] += P.support_hip[i] * short
+                d[KNEE_EXT[leg]] += P.support_knee[i] * short
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
               and X.cog_x[0] < last_riser + P.mode_exit[i])
     S.adapt_mode[i] += dt / P.mode_tau[i] * ((1.0 if inside else 0.0) - S.adapt_mode[i])
