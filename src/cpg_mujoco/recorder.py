@@ -150,10 +150,10 @@ def write_bundle(sim: Simulation, out: str | Path, index: int = 0, overwrite: bo
     try:
         drawing = None
         if figures:  # the panels need only the run's outcome: drawn beside the metrics
-            first = gait_metrics(traj, outcome)
-            drawing = _draw_aside(lambda: _panels(body, traj, tmp,
-                                                  f"{sc['meta.name']}: {_summary(first)}", sc))
-        metrics = run_metrics(sc, body, traj, outcome)
+            gait = gait_metrics(traj, outcome)
+            drawing = _Aside(lambda: _panels(body, traj, tmp,
+                                             f"{sc['meta.name']}: {_summary(gait)}", sc))
+        metrics = run_metrics(sc, body, traj, outcome, gait=gait if figures else None)
         metrics.update(
             scenario=sc["meta.name"],
             scenario_file=str(sc.path) if sc.path else None,
@@ -233,9 +233,10 @@ class _Aside:
             return
         _, status = os.waitpid(self.pid, 0)
         self.pid = None
-        if os.waitstatus_to_exitcode(status) != 0:
+        with self.err:
             self.err.seek(0)
             tb = self.err.read().decode().strip()
+        if os.waitstatus_to_exitcode(status) != 0:
             exc = RuntimeError("drawing the figures failed: "
                                + (tb.splitlines()[-1] if tb else f"exit status {status}"))
             exc.add_note("in the drawing process:\n" + tb)
@@ -249,10 +250,7 @@ class _Aside:
             except OSError:
                 pass
             self.pid = None
-
-
-def _draw_aside(work) -> _Aside:
-    return _Aside(work)
+            self.err.close()
 
 
 def _panels(body, traj, folder, title, sc):
@@ -261,14 +259,14 @@ def _panels(body, traj, folder, title, sc):
     write_panels(body, traj, folder, title, sc)
 
 
-def run_metrics(sc, body, traj: dict, outcome) -> dict:
+def run_metrics(sc, body, traj: dict, outcome, gait: dict | None = None) -> dict:
     """metrics.json's content: the gait metrics of the whole run, the steady-state stride period
     (strides after STEADY_AFTER s), the isolated rhythm generator and the ratio of the walking
     period to its intrinsic period, the gait scorecard, effort (muscle and passive joint-range
     torques) and each joint's torque budget, and the stability controller's activity; on
     stairs also the landing metric (`stairs`) and the stair-ascent scorecard (`scorecard_stairs`,
-    cpg_mujoco.stairs)."""
-    metrics = gait_metrics(traj, outcome)
+    cpg_mujoco.stairs). `gait`: gait_metrics(traj, outcome) where the caller has it already."""
+    metrics = dict(gait) if gait is not None else gait_metrics(traj, outcome)
     steady = gait_metrics(traj, outcome, skip=STEADY_AFTER)
     metrics.update(
         steady_after=STEADY_AFTER,
