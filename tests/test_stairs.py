@@ -238,3 +238,18 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     assert all(run["climbed"] is False and run["steps_climbed"] == 0 for run in r["runs"])
     flat = perturbed_starts(scenario.load(FLAT), n=1, sigma=0.01, duration=0.2)
     assert "climbed" not in flat and "climbed" not in flat["runs"][0]
+
+
+def test_a_bell_pulse_rises_from_and_returns_to_zero():
+    P, S, X = _block(hip_clearance=10.0, pulse=0.1, pulse_shape="bell")
+    _step(P, S, X)
+    X.on[1] = 0
+    seen = []
+    for _ in range(120):
+        _step(P, S, X)
+        seen.append(X.feedback[4])
+    c = 0.17 + 0.05
+    assert seen[0] == 0.0  # at lift-off
+    assert seen[1] == pytest.approx(10.0 * c * math.sin(math.pi * 0.001 / 0.1) ** 2)
+    assert max(seen) == pytest.approx(10.0 * c, rel=1e-3)  # at mid-pulse
+    assert seen[98] < 0.01 * 10.0 * c and seen[110] == 0.0  # back to 0 at its end, then off

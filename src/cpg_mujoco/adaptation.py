@@ -21,7 +21,8 @@ Per leg (0 right, 1 left), with its foot midpoint m = (heel + toe) / 2 and foot 
   at each heel strike), target = landing_target(n, ...) (aim "nearest": the nearest tread centre,
   or the approach or the landing where n already fits there) or next_tread_target (aim "next":
   the tread above the stance foot's); step error e = target - n;
-- during the first `pulse` s of that swing (the phase gate):
+- during the first `pulse` s of that swing (the phase gate), times w = 1 (pulse_shape "box") or
+  w = sin^2(pi t / pulse) ("bell", t the time since lift-off):
       hip flexor  += hip_clearance * (rise + margin) + step_gain * e
       knee flexor += knee_clearance * (rise + margin)
       ankle flexor += ankle_clearance * (rise + margin)       (dorsiflexion: toe clearance)
@@ -84,6 +85,9 @@ SCHEMA = {
         # duration of the swing-phase drive after lift-off (Taga 1998: a discrete pulse in the
         # swing phase); to be identified
         "pulse": _f(0.0, 2.0, "s", default=0.25),
+        # its time course: "box" (constant over the pulse) or "bell" (sin^2, rising from and
+        # returning to 0 over the pulse: a smooth discrete movement rather than a step)
+        "pulse_shape": Spec("choice", choices=("box", "bell"), default="box"),
         # drive per metre of clearance (rise + margin) to the swing leg's flexor neurons;
         # to be identified (0: no effect)
         "hip_clearance": _f(-1e3, 1e3, "per m", default=0.0),
@@ -148,6 +152,7 @@ class PARAMS(NamedTuple):
     trigger_time: np.ndarray  # s
     margin: np.ndarray  # m
     pulse: np.ndarray  # s
+    pulse_bell: np.ndarray  # 1.0: the sin^2 time course, 0.0: the box
     hip_clearance: np.ndarray  # per m
     knee_clearance: np.ndarray  # per m
     ankle_clearance: np.ndarray  # per m
@@ -177,8 +182,9 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode")
 def pack(sc, body) -> PARAMS:
     a, st = settings(sc), sc["ground.stairs"]
     on = a["enabled"] and sc["ground.terrain"] == "stairs"
-    return PARAMS(float(on), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"], float(st["count"]),
-                  landing_length(st), a["trigger_time"], a["margin"], a["pulse"],
+    return PARAMS(float(on), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"],
+                  float(st["count"]), landing_length(st), a["trigger_time"], a["margin"], a["pulse"],
+                  float(a["pulse_shape"] == "bell"),
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
@@ -298,9 +304,12 @@ def drive(i, P, S, X, dt):
             g[1] += dt
         g[0] = 1.0 if on else 0.0
         if not on and g[2] != 0.0 and g[1] < P.pulse[i]:
-            d[HIP_FLEX[leg]] += P.hip_clearance[i] * c + P.step_gain[i] * g[3]
-            d[KNEE_FLEX[leg]] += P.knee_clearance[i] * c
-            d[ANKLE_FLEX[leg]] += P.ankle_clearance[i] * c
+            w = 1.0
+            if P.pulse_bell[i] > 0.0:
+                w = math.sin(math.pi * g[1] / P.pulse[i]) ** 2
+            d[HIP_FLEX[leg]] += w * (P.hip_clearance[i] * c + P.step_gain[i] * g[3])
+            d[KNEE_FLEX[leg]] += w * P.knee_clearance[i] * c
+            d[ANKLE_FLEX[leg]] += w * P.ankle_clearance[i] * c
         if not on:
             edge = next_riser(X.heel_x[leg], P.start_x[i], P.tread[i], P.count[i])
             if g[4] < P.start_x[i]:  # aimed before the first riser: only if its toe overshoots
