@@ -253,3 +253,16 @@ def test_a_bell_pulse_rises_from_and_returns_to_zero():
     assert seen[1] == pytest.approx(10.0 * c * math.sin(math.pi * 0.001 / 0.1) ** 2)
     assert max(seen) == pytest.approx(10.0 * c, rel=1e-3)  # at mid-pulse
     assert seen[98] < 0.01 * 10.0 * c and seen[110] == 0.0  # back to 0 at its end, then off
+
+
+def test_a_climb_counts_once_the_walker_is_5_m_onto_the_landing():
+    """Stage S12 mounts its single 0.17 m step from seed 0 (sigma 0.01) and walks on; 10 s take
+    it past 5 m beyond the riser, 6 s do not."""
+    from cpg_mujoco.experiments import LANDING_WALK, perturbed_starts
+
+    sc = scenario.load(ROOT / "scenarios" / "identified" / "stairs_s12.toml")
+    long = perturbed_starts(sc, n=1, sigma=0.01, duration=10.0)
+    short = perturbed_starts(sc, n=1, sigma=0.01, duration=6.0)
+    assert LANDING_WALK == 5.0
+    assert long["climbed"] == 1 and long["runs"][0]["steps_climbed"] == 1
+    assert short["climbed"] == 0 and not short["runs"][0]["fall_time"]

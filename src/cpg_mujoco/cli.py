@@ -362,7 +362,7 @@ def _export(args) -> int:
 
 def _starts(args) -> int:
     import json
-    from .experiments import perturbed_starts
+    from .experiments import LANDING_WALK, perturbed_starts
 
     from .recorder import check_output_file
 
@@ -381,8 +381,8 @@ def _starts(args) -> int:
         print(f"{r['scenario']}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
               f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
         if "climbed" in r:
-            print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked the landing; "
-                  f"{r['bad_landings']} bad landings in all")
+            print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked "
+                  f"{LANDING_WALK:g} m on the landing; {r['bad_landings']} bad landings in all")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0

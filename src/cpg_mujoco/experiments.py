@@ -9,12 +9,16 @@ from .scenario import Scenario
 from .simulation import Simulation
 
 
+LANDING_WALK = 5.0  # m walked on the landing that make a climb (docs/stairs.md)
+
+
 def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: float | None = None,
                      first_seed: int = 0) -> dict:
     """Run n starts with independent normal perturbations (std sigma rad) of the initial pelvis
     pitch and joint angles, as one batch; count how many walk the whole duration. On stairs also
-    how many climb: reach the landing with no bad landing (cpg_mujoco.stairs) and walk its
-    whole length (the COG `landing` m past the last riser) before a fall, if any."""
+    how many climb: reach the landing with no bad landing (cpg_mujoco.stairs) and walk
+    LANDING_WALK m on it (the COG that far past the last riser; the whole landing where it is
+    shorter) before a fall, if any."""
     sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     seeds = list(range(first_seed, first_seed + n))
     sim = Simulation([sc] * n, seeds=seeds)
@@ -32,7 +36,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
             run.update(steps_climbed=st["steps_climbed"] if st else 0,
                        bad_landings=st["bad_landings"] if st else 0,
                        climbed=bool(st and st["reached_landing"] and st["bad_landings"] == 0
-                                    and st["landing_walked"] >= st["landing_length"] - 1e-9))
+                                    and st["landing_walked"]
+                                    >= min(st["landing_length"], LANDING_WALK) - 1e-9))
         runs.append(run)
     walked = sum(r["walked_full_duration"] for r in runs)
     res = {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
