@@ -183,8 +183,8 @@ def pack(sc, body) -> PARAMS:
     a, st = settings(sc), sc["ground.stairs"]
     on = a["enabled"] and sc["ground.terrain"] == "stairs"
     return PARAMS(float(on), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"],
-                  float(st["count"]), landing_length(st), a["trigger_time"], a["margin"], a["pulse"],
-                  float(a["pulse_shape"] == "bell"),
+                  float(st["count"]), landing_length(st), a["trigger_time"], a["margin"],
+                  a["pulse"], float(a["pulse_shape"] == "bell"),
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
@@ -276,8 +276,9 @@ def drive(i, P, S, X, dt):
         on = X.on[leg] != 0
         mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
         other = 1 - leg
+        mid_other = 0.5 * (X.heel_x[other] + X.toe_x[other])
         if on and g[0] == 0.0:  # touch-down: the step just made
-            step = mid - 0.5 * (X.heel_x[other] + X.toe_x[other])
+            step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
                 S.adapt_step[i] = step
             g[1] = 0.0
@@ -288,12 +289,11 @@ def drive(i, P, S, X, dt):
             g[3] = 0.0
             g[4] = math.inf
             if S.adapt_step[i] > 0.0:
-                nominal = 0.5 * (X.heel_x[other] + X.toe_x[other]) + S.adapt_step[i]
+                nominal = mid_other + S.adapt_step[i]
                 foot = X.toe_x[leg] - X.heel_x[leg]
                 if P.aim_next[i] > 0.0:
-                    target = next_tread_target(nominal, 0.5 * (X.heel_x[other] + X.toe_x[other]),
-                                               foot, P.start_x[i], P.tread[i], P.count[i],
-                                               P.margin[i])
+                    target = next_tread_target(nominal, mid_other, foot, P.start_x[i],
+                                               P.tread[i], P.count[i], P.margin[i])
                 else:
                     target = landing_target(nominal, foot, P.start_x[i], P.tread[i],
                                             P.count[i], P.margin[i])
