@@ -167,3 +167,47 @@ def test_legs_do_not_collide_with_each_other(body):
             collide = (m.geom_contype[i] & m.geom_conaffinity[j]) or \
                       (m.geom_contype[j] & m.geom_conaffinity[i])
             assert not collide, (m.geom(i).name, m.geom(j).name)
+
+
+def test_incline_tilts_gravity_in_the_grounds_frame():
+    """ground.incline (deg, uphill positive): gravity (-g sin a, 0, -g cos a), its magnitude the
+    MJCF's; an object resting on the ground slides back down the slope with g sin a (frictionless
+    ground); level ground (the key absent or 0) keeps the MJCF's gravity and the same run."""
+    from cpg_mujoco import scenario
+    from cpg_mujoco.body import build_model
+    from cpg_mujoco.loop import Simulation
+    from cpg_mujoco.scenario import ScenarioError
+
+    from conftest import FLAT_WALK
+
+    flat = scenario.load(FLAT_WALK)  # MuJoCo's contact
+    level = build_model(flat).model.opt.gravity.copy()
+    g = np.linalg.norm(level)
+    up = build_model(flat.with_overrides({"ground.incline": 5.0})).model.opt.gravity
+    a = math.radians(5.0)
+    np.testing.assert_allclose(up, [-g * math.sin(a), 0.0, -g * math.cos(a)], rtol=1e-12)
+    assert "incline" not in flat.data["ground"]
+    np.testing.assert_array_equal(build_model(flat.with_overrides({"ground.incline": 0.0})).model.opt.gravity, level)
+    with pytest.raises(ScenarioError, match=r"ground\.incline.*\[-15, 15\]"):
+        flat.with_overrides({"ground.incline": 30.0})
+    # the walker, limp and at rest, on a frictionless 10 deg slope: in its first 60 ms (before the
+    # limp body folds) its COG accelerates down the slope with g sin a, the contact normal taking
+    # the rest; on level ground it does not move along x
+    limp = {"ground.friction": 0.0, "torques.gain.trunk": 0.0, "torques.gain.hip": 0.0,
+            "torques.gain.knee": 0.0, "torques.gain.ankle": 0.0, "stability.enabled": False,
+            "initial.velocity_x": 0.0}
+    for incline in (10.0, 0.0):
+        sim = Simulation([flat.with_overrides(dict(limp, **{"ground.incline": incline}))])
+        sim.run(0.06)
+        t, v = sim.trajectory(0)["time"], sim.trajectory(0)["cog_velocity"][:, 0]
+        assert np.all(np.isfinite(v)) and len(t) > 20
+        assert (v[-1] - v[0]) / (t[-1] - t[0]) == pytest.approx(-g * math.sin(math.radians(incline)),
+                                                       rel=0.02, abs=0.02)
+
+
+def test_level_run_is_the_same_with_or_without_the_incline_key(flat):
+    from cpg_mujoco.loop import Simulation
+
+    a, b = Simulation([flat]), Simulation([flat.with_overrides({"ground.incline": 0.0})])
+    a.run(0.5), b.run(0.5)
+    np.testing.assert_array_equal(a.trajectory(0)["qpos"], b.trajectory(0)["qpos"])

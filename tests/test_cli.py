@@ -46,3 +46,22 @@ def test_cli_refuses_to_overwrite_without_flag(tmp_path):
     r = _cli("run", str(FLAT), "--out", str(out), "--duration", "0.05", "--quiet", "--no-figures")
     assert r.returncode == 2 and "--overwrite" in r.stderr
     assert (out / "keep").exists()
+
+
+def test_cli_terrain_lists_inclines_and_single_steps(tmp_path):
+    from conftest import FLAT_WALK
+
+    out = tmp_path / "terrain.json"
+    r = _cli("terrain", str(FLAT_WALK), "--inclines", "1", "-6", "--rises", "0.05", "--at", "0.6",
+             "--duration", "1.5", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "incline +1 deg" in r.stdout and "step up 5 cm at 0.6 m" in r.stdout
+    res = json.loads(out.read_text())
+    assert [(x["kind"], x["value"], x["at"]) for x in res["rows"]] == [
+        ("incline", 1.0, None), ("incline", -6.0, None), ("step", 0.05, 0.6)]
+    assert res["steps"] == 1 and res["duration"] == 1.5
+    assert res["inclines_walked"] == [x["value"] for x in res["rows"]
+                                      if x["kind"] == "incline" and x["walked"]]
+    assert all(x["walked"] == (x["cause"] is None) for x in res["rows"])
+    bad = _cli("terrain", str(FLAT_WALK), "--inclines", "30", "--duration", "0.1")
+    assert bad.returncode == 2 and "--inclines" in bad.stderr and "[-15, 15]" in bad.stderr

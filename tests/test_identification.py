@@ -231,6 +231,31 @@ def test_step_rise_adds_each_start_over_one_step_up(flat):
         Objective.from_table({"step_rise": 1.0})
 
 
+def test_step_rise_list_and_inclines_add_one_walk_each(flat):
+    """step_rise = [h1, h2] and inclines = [a1, a2]: every start is also walked over each step and
+    on each incline; the score is the mean over all of them, each run reported by name."""
+    from cpg_mujoco.identification import evaluate_chunk, step_up
+    from cpg_mujoco.objective import Objective
+
+    base = dict(duration=0.3, starts=2, start_sigma=0.05)
+    obj = Objective.from_table(dict(step_rise=[0.02, 0.03], step_x=0.5, inclines=[3.0], **base))
+    assert obj.step_rise == (0.02, 0.03) and obj.inclines == (3.0,)
+    (s, terms), = evaluate_chunk([flat], obj)
+    plain = Objective(**base)
+    (s0, _), = evaluate_chunk([flat], plain)
+    (s1, _), = evaluate_chunk([flat.with_overrides(step_up(obj, 0.02))], plain)
+    (s2, _), = evaluate_chunk([flat.with_overrides(step_up(obj, 0.03))], plain)
+    (s3, _), = evaluate_chunk([flat.with_overrides({"ground.incline": 3.0})], plain)
+    assert s == pytest.approx((s0 + s1 + s2 + s3) / 4)
+    assert all({"on_step_0.02", "on_step_0.03", "on_incline_3"} <= set(t) for t in terms["starts"])
+    for table, msg in (({"step_rise": [0.02, 1.0]}, "objective.step_rise"),
+                       ({"inclines": [20.0]}, "objective.inclines"),
+                       ({"inclines": 2.0}, "objective.inclines"),
+                       ({"inclines": ["up"]}, "objective.inclines")):
+        with pytest.raises(ValueError, match=msg):
+            Objective.from_table(table)
+
+
 def test_pair_term_charges_a_run_without_the_controller_that_does_not_fall():
     """The off run's distance is pushed into [off_min, off_max]; one that does not fall pays as if
     it went off_max further (a slow gait that covers 13 m in T without falling is not the

@@ -1,5 +1,5 @@
 """Command line: `cpg-walk run | reproduce | identify | render | compare | analyze | figure | starts |
-convergence | export`.
+terrain | convergence | export`.
 
 Every command checks all its arguments and its output path before any work: a bad one exits 2
 with one line naming it and what is allowed; a diverged run exits 3, a missing renderer 4.
@@ -388,6 +388,41 @@ def _starts(args) -> int:
     return 0
 
 
+def _terrain(args) -> int:
+    import json
+    from . import experiments
+
+    from .recorder import check_output_file
+
+    sc = scenario_mod.load(args.scenario)
+    for name, default in (("inclines", experiments.INCLINES), ("rises", experiments.RISES),
+                          ("at", experiments.STEP_AT)):
+        if getattr(args, name) is None:
+            setattr(args, name, list(default))
+    if args.out:
+        check_output_file(args.out, suffixes=(".json",))
+    _memory(args, len(args.inclines) + len(args.rises) * len(args.at), sc, args.duration)
+    try:
+        r = experiments.terrain_tolerance(sc, args.inclines, args.rises, args.at, args.duration)
+    except ValueError as exc:
+        raise scenario_mod.ScenarioError(str(exc).replace("incline", "--inclines", 1)
+                                         .replace("rise", "--rises", 1)
+                                         .replace("step place", "--at", 1)) from None
+    print(f"{r['scenario']}: {args.duration:g} s from its own start (controller "
+          f"{'on' if sc['stability.enabled'] else 'off'})")
+    for row in r["rows"]:
+        what = (f"incline {row['value']:+g} deg" if row["kind"] == "incline"
+                else f"step up {100 * row['value']:g} cm at {row['at']:g} m")
+        end = ("walks" if row["walked"] else
+               f"falls at {row['fall_time']:.2f} s ({row['cause']})")
+        print(f"  {what:<26} {end}, {row['distance']:.2f} m")
+    print(f"  single steps walked: {r['steps_walked']}/{r['steps']} "
+          + ", ".join(f"{100 * k:g} cm {v}/{len(args.at)}" for k, v in r["steps_walked_per_rise"].items()))
+    if args.out:
+        Path(args.out).write_text(json.dumps(r, indent=1))
+    return 0
+
+
 def _reproduce(args) -> int:
     from . import reproduce
     from .recorder import OutputError
@@ -541,6 +576,20 @@ def main(argv=None) -> int:
     p2.add_argument("--out", help="JSON file")
     p2.add_argument("--threads", **threads)
     p2.set_defaults(func=_starts)
+    tt = sub.add_parser("terrain", help="what ground a gait walks on: inclines and single "
+                        "steps up (docs/stairs.md)")
+    tt.add_argument("scenario")
+    tt.add_argument("--inclines", type=float, nargs="*", default=None,
+                    help="deg, uphill positive (default: -4 to 4 by 1, 0 left out)")
+    tt.add_argument("--rises", type=float, nargs="*", default=None,
+                    help="m, single steps up (default: 0.03 0.05 0.08 0.10)")
+    tt.add_argument("--at", type=float, nargs="+", default=None,
+                    help="m, where each step's riser stands (default: 3 3.11 3.22 3.33)")
+    tt.add_argument("--duration", type=pos, default=20.0)
+    tt.add_argument("--memory-limit", **mem)
+    tt.add_argument("--out", help="JSON file")
+    tt.add_argument("--threads", **threads)
+    tt.set_defaults(func=_terrain)
     q = sub.add_parser("reproduce", help="the paper's experiments and a report of its claims "
                        "beside the measurements (docs/reproduction.md); resumes in --out")
     q.add_argument("--out", required=True, help="folder (bundles, figures, report.md/.html)")

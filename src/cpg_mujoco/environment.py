@@ -45,6 +45,16 @@ def landing_end(start_x, tread, count, landing):
     return start_x + (count - 1.0) * tread + landing
 
 
+def gravity(ground: dict, g: float = 9.81) -> list[float]:
+    """Gravity in the ground's frame for ground.incline (deg, uphill positive; 0 where absent).
+
+    A planar walker on an incline of angle a sees the same dynamics as on level ground under
+    gravity tilted by a: (-g sin a, 0, -g cos a) with x along the slope and z normal to it. Every
+    position the project reports (COG, feet, distance walked) is then measured along the slope."""
+    a = math.radians(float(ground.get("incline", 0.0)))
+    return [-g * math.sin(a), 0.0, -g * math.cos(a)]
+
+
 def landing_length(stairs: dict) -> float:
     """The landing's length of a scenario's [ground.stairs] table (LANDING_LENGTH when absent:
     scenario files written before the key keep their geometry)."""

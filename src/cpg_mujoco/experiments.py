@@ -49,3 +49,50 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
         res["fraction_climbed"] = res["climbed"] / n
         res["bad_landings"] = sum(r["bad_landings"] for r in runs)
     return res
+
+
+INCLINES = (-4.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0, 4.0)  # deg: `cpg-walk terrain`'s default
+RISES = (0.03, 0.05, 0.08, 0.10)  # m: above the contact's sink of about 1.7 cm (docs/stairs.md)
+STEP_AT = (3.0, 3.11, 3.22, 3.33)  # m: a quarter stride apart at stage G's 0.87 m stride
+
+
+def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP_AT,
+                      duration: float = 20.0) -> dict:
+    """What ground a gait walks on: the scenario on each incline (ground.incline) and over one
+    step up of each rise at each place (a stair of one step, its landing 1000 m), all as one
+    batch from the scenario's own start; a walk counts when it lasts `duration` s.
+
+    Where a single step meets the walker's cycle decides whether it survives (docs/stairs.md), so
+    each rise is met at several places a fraction of a stride apart."""
+    for v in inclines:
+        if not -15.0 <= v <= 15.0:
+            raise ValueError(f"incline {v!r} deg is out of range; allowed: [-15, 15]")
+    for v in rises:
+        if not 0.0 < v <= 0.5:
+            raise ValueError(f"rise {v!r} m is out of range; allowed: (0, 0.5]")
+    for v in step_at:
+        if not -10.0 <= v <= 100.0:
+            raise ValueError(f"step place {v!r} m is out of range; allowed: [-10, 100]")
+    cases = [("incline", float(a), None) for a in inclines]
+    cases += [("step", float(r), float(x)) for r in rises for x in step_at]
+    runs = []
+    for kind, v, x in cases:
+        runs.append(sc.with_overrides({"ground.incline": v} if kind == "incline" else
+                                      {"ground.terrain": "stairs", "ground.stairs.rise": v,
+                                       "ground.stairs.count": 1, "ground.stairs.start_x": x,
+                                       "ground.stairs.landing": 1000.0}))
+    sim = Simulation(runs)
+    sim.run(duration)
+    rows = []
+    for i, (kind, v, x) in enumerate(cases):
+        out, tr = sim.outcome(i), sim.trajectory(i)
+        dist = float(tr["cog"][-1, 0] - tr["cog"][0, 0]) if len(tr["time"]) else 0.0
+        rows.append({"kind": kind, "value": v, "at": x, "walked": out.cause is None,
+                     "fall_time": out.time, "cause": out.cause, "distance": dist})
+    inc = [r for r in rows if r["kind"] == "incline"]
+    steps = [r for r in rows if r["kind"] == "step"]
+    per_rise = {r: sum(s["walked"] for s in steps if s["value"] == r) for r in map(float, rises)}
+    return {"scenario": sc["meta.name"], "duration": duration, "rows": rows,
+            "inclines_walked": [r["value"] for r in inc if r["walked"]],
+            "steps_walked": sum(s["walked"] for s in steps), "steps": len(steps),
+            "steps_walked_per_rise": per_rise}

@@ -31,6 +31,10 @@ SCHEMA = {
         "damping": _f(0.0, 1e6, "N s/m"),
         "contact_threshold": _f(0.0, 1e3, "N"),
         "terrain": Spec("choice", choices=("flat", "stairs")),
+        # the ground's incline, uphill positive, as gravity tilted in the ground's frame (x along
+        # the slope, z normal to it; environment.gravity). Left out of the resolved data where a
+        # file does not name it, so older files resolve to the same data.
+        "incline": _f(-15.0, 15.0, "deg", default=0.0, optional=True),
         "stairs": {
             "rise": _f(unit="m", hi=0.5, **POS),
             "tread": _f(0.1, 5.0, "m"),

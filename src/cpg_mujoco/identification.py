@@ -36,7 +36,7 @@ import numpy as np
 
 from . import scenario as scenario_mod
 from ._proc import worker_init
-from .objective import Objective, score, walk_terms
+from .objective import Objective, score, step_rises, walk_terms
 from .rhythm import scenario_behaviour
 
 REJECTED = -1e3  # score of a candidate that breaks the model's meaning (objective.require_oscillation)
@@ -202,9 +202,12 @@ def load_search(path: str | Path, overrides: dict | None = None) -> SearchConfig
 
 # --- evaluation ---------------------------------------------------------------------------------
 
-def step_up(objective: Objective) -> dict:
-    """Scenario overrides of objective.step_rise: one step up at objective.step_x."""
-    return {"ground.terrain": "stairs", "ground.stairs.rise": objective.step_rise,
+def step_up(objective: Objective, rise: float | None = None) -> dict:
+    """Scenario overrides of one step up of `rise` (objective.step_rise's first height where
+    None) at objective.step_x."""
+    if rise is None:
+        rise = step_rises(objective)[0]
+    return {"ground.terrain": "stairs", "ground.stairs.rise": rise,
             "ground.stairs.count": 1, "ground.stairs.start_x": objective.step_x,
             "ground.stairs.landing": 1000.0}
 
@@ -244,12 +247,17 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
     sim = Simulation(runs, seeds=seeds)
     sim.run(objective.duration)
     # the same starts again, controller on, where the objective asks: at a finer time step
-    # (on_fine) and over one step up (on_step); each such run's score joins the start's mean
+    # (on_fine), over one step up (on_step, or on_step_<rise> for several) and on inclines
+    # (on_incline_<deg>); each such run's score joins the start's mean
     variants = []
     if objective.fine_timestep > 0:
         variants.append(("on_fine", {"simulation.timestep": objective.fine_timestep}))
-    if objective.step_rise > 0:
-        variants.append(("on_step", step_up(objective)))
+    rises = step_rises(objective)
+    for rise in rises:
+        variants.append(("on_step" if len(rises) == 1 else f"on_step_{rise:g}",
+                         step_up(objective, rise)))
+    for a in objective.inclines:
+        variants.append((f"on_incline_{a:g}", {"ground.incline": float(a)}))
     extra = []
     for name, overrides in variants:
         v = Simulation([sc.with_overrides(overrides) for sc in runs[:n_on]], seeds=seeds[:n_on])

@@ -37,7 +37,13 @@ With `step_rise` > 0 (m) every start is also walked, with the controller on, ove
 that height at x = `step_x` (a stair of one step and a 1000 m landing, MuJoCo contact), and its
 score joins the mean: stage D's and E's flat pairs (limit cycles with multipliers 0.996, 0.90)
 fall within 1.5 m of a single 5 mm step (docs/stairs.md), so a gait meant for stairs must first
-keep its cycle over a small change of the ground.
+keep its cycle over a small change of the ground. `step_rise` may be a list of heights: one such
+walk per height and start. Heights under about 1.7 cm meet the contact's sink, not a step
+(docs/stairs.md).
+
+With `inclines` = a list of angles (deg, uphill positive) every start is also walked, with the
+controller on, on each incline (ground.incline), and its score joins the mean: stage G walks
++-1 deg and falls on +-2 deg (docs/stairs.md), while a stair of 0.17 x 0.28 m rises at 31 deg.
 
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
@@ -100,8 +106,9 @@ class Objective:
     start_sigma: float = 0.0
     start_seed: int = 0
     fine_timestep: float = 0.0
-    step_rise: float = 0.0
+    step_rise: float | tuple = 0.0  # m, or a tuple of heights (from_table turns a list into one)
     step_x: float = 5.0
+    inclines: tuple = ()  # deg
     stance: float = 0.0
     target_stance: float = 0.6
     scorecard: float = 0.0
@@ -123,6 +130,18 @@ class Objective:
         unknown = sorted(set(table) - known)
         if unknown:
             raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
+        table = dict(table)
+        for name in ("step_rise", "inclines"):  # lists of a TOML file become tuples (hashable)
+            if isinstance(table.get(name), list):
+                table[name] = tuple(table[name])
+        for v in _as_tuple(table.get("step_rise", 0.0)):
+            if v and (not isinstance(v, (int, float)) or isinstance(v, bool) or not 1e-4 <= v <= 0.5):
+                raise ValueError(f"objective.step_rise: {v!r} is out of range; "
+                                 "allowed: 0 (off) or [1e-4, 0.5] m, or a list of such heights")
+        for v in table.get("inclines", ()) if isinstance(table.get("inclines", ()), tuple) else [None]:
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not -15.0 <= v <= 15.0:
+                raise ValueError(f"objective.inclines: {v!r} is out of range; "
+                                 "allowed: a list of angles in [-15, 15] deg")
         obj = cls(**table)
         for flag in ("pair", "require_oscillation"):
             if not isinstance(getattr(obj, flag), bool):
@@ -133,7 +152,8 @@ class Objective:
                 or not 0 <= obj.start_seed < 2**31):
             raise ValueError(f"objective.start_seed: {obj.start_seed!r} is out of range; allowed: an "
                              "integer in [0, 2**31)")
-        for name in known - {"pair", "starts", "start_seed", "require_oscillation"}:
+        for name in known - {"pair", "starts", "start_seed", "require_oscillation", "step_rise",
+                             "inclines"}:
             v = getattr(obj, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
@@ -142,14 +162,20 @@ class Objective:
         if obj.fine_timestep and not 1e-5 <= obj.fine_timestep <= 0.01:
             raise ValueError(f"objective.fine_timestep: {obj.fine_timestep!r} is out of range; "
                              "allowed: 0 (off) or [1e-5, 0.01] s")
-        if obj.step_rise and not 1e-4 <= obj.step_rise <= 0.5:
-            raise ValueError(f"objective.step_rise: {obj.step_rise!r} is out of range; "
-                             "allowed: 0 (off) or [1e-4, 0.5] m")
         if not 0.5 <= obj.step_x <= 100.0:
             raise ValueError(f"objective.step_x: {obj.step_x!r} is out of range; allowed: [0.5, 100] m")
         if obj.effort_reference <= 0:
             raise ValueError("objective.effort_reference: must be > 0")
         return obj
+
+
+def _as_tuple(v) -> tuple:
+    return v if isinstance(v, tuple) else (v,)
+
+
+def step_rises(obj: Objective) -> tuple:
+    """The heights of objective.step_rise that are on (> 0)."""
+    return tuple(float(v) for v in _as_tuple(obj.step_rise) if v)
 
 
 def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:

@@ -109,6 +109,8 @@ def _compile(scenario: Scenario) -> Body:
     sim, ground, passive = scenario["simulation"], scenario["ground"], scenario["passive"]
     spec.option.timestep = sim["timestep"]
     spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{sim['integrator'].upper()}")
+    if ground.get("incline", 0.0):  # level ground keeps the MJCF's gravity, bit for bit
+        spec.option.gravity = environment.gravity(ground, float(np.linalg.norm(spec.option.gravity)))
     spring = ground["model"] == "spring_damper"
     for g in spec.geoms:
         if g.name in POINTS:
