@@ -234,6 +234,8 @@ def test_step_rise_adds_each_start_over_one_step_up(flat):
 def test_step_rise_list_and_inclines_add_one_walk_each(flat):
     """step_rise = [h1, h2] and inclines = [a1, a2]: every start is also walked over each step and
     on each incline; the score is the mean over all of them, each run reported by name."""
+    from dataclasses import replace
+
     from cpg_mujoco.identification import evaluate_chunk, step_up
     from cpg_mujoco.objective import Objective
 
@@ -248,6 +250,11 @@ def test_step_rise_list_and_inclines_add_one_walk_each(flat):
     (s3, _), = evaluate_chunk([flat.with_overrides({"ground.incline": 3.0})], plain)
     assert s == pytest.approx((s0 + s1 + s2 + s3) / 4)
     assert all({"on_step_0.02", "on_step_0.03", "on_incline_3"} <= set(t) for t in terms["starts"])
+    # eq. 5's terms are charged on level ground and over steps, not uphill (the brake is off there)
+    (_, t_idle), = evaluate_chunk([flat], replace(obj, tau_s_idle=3.0))
+    first = t_idle["starts"][0]
+    assert "tau_s_idle" in first["on"] and "tau_s_idle" in first["on_step_0.02"]
+    assert "tau_s_idle" not in first["on_incline_3"]
     for table, msg in (({"step_rise": [0.02, 1.0]}, "objective.step_rise"),
                        ({"inclines": [20.0]}, "objective.inclines"),
                        ({"inclines": 2.0}, "objective.inclines"),

@@ -29,7 +29,7 @@ import re
 import time
 import tomllib
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -258,11 +258,14 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
                          step_up(objective, rise)))
     for a in objective.inclines:
         variants.append((f"on_incline_{a:g}", {"ground.incline": float(a)}))
+    # uphill the walker is slower than the set speed and the brake rightly stays off: the tau_s
+    # terms (eq. 5 must act) are charged on level ground and over the steps, not on inclines
+    level_only = replace(objective, tau_s=0.0, tau_s_idle=0.0)
     extra = []
     for name, overrides in variants:
         v = Simulation([sc.with_overrides(overrides) for sc in runs[:n_on]], seeds=seeds[:n_on])
         v.run(objective.duration)
-        extra.append((name, v))
+        extra.append((name, v, level_only if name.startswith("on_incline") else objective))
     for n, c in enumerate(kept):
         scores, terms = [], []
         for j in range(n * k, (n + 1) * k):
@@ -270,9 +273,9 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
             off = walk_terms(sim, j + n_on, objective) if objective.pair else None
             scores.append(score(objective, on, off))
             terms.append(dict(on=on, off=off))
-            for name, v in extra:
-                t = walk_terms(v, j, objective)
-                scores.append(score(objective, t, None))
+            for name, v, obj in extra:
+                t = walk_terms(v, j, obj)
+                scores.append(score(obj, t, None))
                 terms[-1][name] = t
         out[c] = (float(np.mean(scores)), terms[0] if k == 1 else {"starts": terms})
     return out

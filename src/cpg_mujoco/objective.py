@@ -44,6 +44,8 @@ walk per height and start. Heights under about 1.7 cm meet the contact's sink, n
 With `inclines` = a list of angles (deg, uphill positive) every start is also walked, with the
 controller on, on each incline (ground.incline), and its score joins the mean: stage G walks
 +-1 deg and falls on +-2 deg (docs/stairs.md), while a stair of 0.17 x 0.28 m rises at 31 deg.
+The tau_s terms below are not charged on inclines: uphill the walker is slower than the set speed
+and a brake that stays off is right there.
 
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
@@ -138,10 +140,12 @@ class Objective:
             if v and (not isinstance(v, (int, float)) or isinstance(v, bool) or not 1e-4 <= v <= 0.5):
                 raise ValueError(f"objective.step_rise: {v!r} is out of range; "
                                  "allowed: 0 (off) or [1e-4, 0.5] m, or a list of such heights")
-        for v in table.get("inclines", ()) if isinstance(table.get("inclines", ()), tuple) else [None]:
-            if not isinstance(v, (int, float)) or isinstance(v, bool) or not -15.0 <= v <= 15.0:
-                raise ValueError(f"objective.inclines: {v!r} is out of range; "
-                                 "allowed: a list of angles in [-15, 15] deg")
+        inclines = table.get("inclines", ())
+        if not isinstance(inclines, tuple) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and -15.0 <= v <= 15.0
+                for v in inclines):
+            raise ValueError(f"objective.inclines: {inclines!r} is out of range; "
+                             "allowed: a list of angles in [-15, 15] deg")
         obj = cls(**table)
         for flag in ("pair", "require_oscillation"):
             if not isinstance(getattr(obj, flag), bool):
