@@ -46,7 +46,41 @@ def test_mujoco_geometry_has_the_landing_length():
     m = build_model(scenario.load(STAIRS)).model
     top = m.geom("stair_10")
     assert 2 * m.geom_size[top.id][0] == pytest.approx(5.0)
-    assert 2 * m.geom_size[m.geom("stair_3").id][2] == pytest.approx(3 * 0.17)
+    # each box's top at its step's height, its bottom FLOOR_DEPTH below the floor
+    g3 = m.geom("stair_3").id
+    assert m.geom_pos[g3][2] + m.geom_size[g3][2] == pytest.approx(3 * 0.17)
+    assert m.geom_pos[g3][2] - m.geom_size[g3][2] == pytest.approx(-environment.FLOOR_DEPTH)
+
+
+def test_the_stair_and_its_floor_slabs_are_the_only_contact_surface():
+    """On stairs the floor plane is drawn but not touched: slabs before the first riser and after
+    the landing carry the walker, with the ground's friction and solref. A foot on a 1 cm step
+    (less than the contact's sink) touches that step alone, not the step and the plane."""
+    import mujoco
+
+    from cpg_mujoco.body import build_model
+    from cpg_mujoco.loop import Simulation
+
+    sc = scenario.load(STAIRS).with_overrides({"ground.friction": 0.8, "ground.solref": [0.03, 1.0]})
+    m = build_model(sc).model
+    assert m.geom_contype[m.geom("floor").id] == 0 and m.geom_conaffinity[m.geom("floor").id] == 0
+    for name in ("floor_before", "stair_1", "stair_10", "floor_after"):
+        g = m.geom(name).id
+        assert m.geom_friction[g][0] == 0.8 and list(m.geom_solref[g]) == [0.03, 1.0]
+    before, after = m.geom("floor_before").id, m.geom("floor_after").id
+    assert m.geom_pos[before][0] + m.geom_size[before][0] == pytest.approx(3.0)
+    assert m.geom_pos[after][0] - m.geom_size[after][0] == pytest.approx(3.0 + 9 * 0.28 + 5.0)
+    low = scenario.load(STAIRS).with_overrides({"ground.stairs.rise": 0.01, "ground.stairs.count": 1,
+                                                "ground.stairs.start_x": 0.6,
+                                                "ground.stairs.landing": 100.0})
+    sim = Simulation([low])
+    touched = set()
+    for _ in range(12):
+        sim.run(0.1)  # a second run carries the first on
+        d, model = sim.datas[0], sim.bodies[0].model
+        touched |= {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g)
+                    for c in d.contact[:d.ncon] for g in (c.geom1, c.geom2)}
+    assert "floor" not in touched and {"floor_before", "stair_1"} <= touched
 
 
 def test_landing_target_aims_at_tread_centres():

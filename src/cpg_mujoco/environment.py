@@ -83,20 +83,32 @@ def spring_damper_force(x, z, vx, vz, h, anchor, k_g, b_g):
     return fx, max(fz, 0.0)
 
 
+FLOOR_DEPTH = 0.5  # m: the stair's boxes and floor slabs reach this far below z = 0
+FLOOR_REACH = 1000.0  # m: the floor slabs' length before the first riser and after the landing
+
+
 def add_stairs(spec: mujoco.MjSpec, rise: float, tread: float, count: int, start_x: float,
-               width: float = 1.0, landing: float = LANDING_LENGTH) -> None:
-    """Add the stair boxes (the last one the landing, `landing` m long) to the world body of
-    `spec`."""
+               width: float = 1.0, landing: float = LANDING_LENGTH, friction: float = 1.0,
+               solref=(0.02, 1.0)) -> None:
+    """Add the stair to the world body of `spec`: a box per step (the last one the landing,
+    `landing` m long) and floor slabs before the first riser and after the landing, all with the
+    ground's friction and solref, all reaching FLOOR_DEPTH below z = 0.
+
+    The contact surface is then these boxes alone: the caller switches the floor plane's
+    collisions off. With the plane colliding, a foot on a step lower than the contact's sink
+    (about 1.5 cm, docs/stairs.md) met the step and the plane beneath at once, a doubled ground."""
+    def box(name, x0, x1, top, material):
+        spec.worldbody.add_geom(
+            name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[(x1 - x0) / 2, width / 2, (top + FLOOR_DEPTH) / 2],
+            pos=[(x0 + x1) / 2, 0.0, (top - FLOOR_DEPTH) / 2],
+            contype=1, conaffinity=1, friction=[friction, 0.005, 0.0001], solref=list(solref),
+            material=material, group=3 if material is None else 0)
+
+    box("floor_before", start_x - FLOOR_REACH, start_x, 0.0, None)
     for k in range(1, count + 1):
         length = tread if k < count else landing
         x0 = start_x + (k - 1) * tread
-        spec.worldbody.add_geom(
-            name=f"stair_{k}",
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            # Each box reaches down to the floor so no gap opens under a tread.
-            size=[length / 2, width / 2, k * rise / 2],
-            pos=[x0 + length / 2, 0.0, k * rise / 2],
-            contype=1,
-            conaffinity=1,
-            material="stairs",
-        )
+        box(f"stair_{k}", x0, x0 + length, k * rise, "stairs")
+    end = start_x + (count - 1) * tread + landing
+    box("floor_after", end, end + FLOOR_REACH, 0.0, None)

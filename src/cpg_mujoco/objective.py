@@ -35,11 +35,9 @@ step): a gait whose walk holds only at the scenario's dt is not yet a property o
 
 With `step_rise` > 0 (m) every start is also walked, with the controller on, over one step up of
 that height at x = `step_x` (a stair of one step and a 1000 m landing, MuJoCo contact), and its
-score joins the mean: stage D's and E's flat pairs (limit cycles with multipliers 0.996, 0.90)
-fall within 1.5 m of a single 5 mm step (docs/stairs.md), so a gait meant for stairs must first
-keep its cycle over a small change of the ground. `step_rise` may be a list of heights: one such
-walk per height and start. Heights under about 1.7 cm meet the contact's sink, not a step
-(docs/stairs.md).
+score joins the mean: a gait meant for stairs must first keep its cycle over a change of the
+ground (stage G walks over 3 cm at 2 of 4 places in its cycle, 5 cm at 1, 8 cm at none;
+docs/stairs.md). `step_rise` may be a list of heights: one such walk per height and start.
 
 With `inclines` = a list of angles (deg, uphill positive) every start is also walked, with the
 controller on, on each incline (ground.incline), and its score joins the mean: stage G walks

@@ -133,7 +133,10 @@ def _compile(scenario: Scenario) -> Body:
     if ground["terrain"] == "stairs":
         st = ground["stairs"]
         environment.add_stairs(spec, st["rise"], st["tread"], st["count"], st["start_x"],
-                               landing=environment.landing_length(st))
+                               landing=environment.landing_length(st),
+                               friction=ground["friction"], solref=ground["solref"])
+        floor = spec.geom("floor")  # drawn, no longer touched: the stair's slabs carry the walker
+        floor.contype, floor.conaffinity = 0, 0
     model = spec.compile()
     sensor = {model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)}
     return Body(
