@@ -81,6 +81,9 @@ def test_the_stair_and_its_floor_slabs_are_the_only_contact_surface():
         touched |= {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g)
                     for c in d.contact[:d.ncon] for g in (c.geom1, c.geom2)}
     assert "floor" not in touched and {"floor_before", "stair_1"} <= touched
+    # the viewer's scale is the walker's, not the 1000 m slabs' (a near clip plane 10 m out)
+    level = build_model(scenario.load(ROOT / "scenarios" / "flat_walk.toml")).model
+    assert m.stat.extent == level.stat.extent and m.stat.extent < 3.0
 
 
 def test_landing_target_aims_at_tread_centres():

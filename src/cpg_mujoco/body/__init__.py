@@ -131,6 +131,11 @@ def _compile(scenario: Scenario) -> Body:
                 j.range = [math.radians(passive["knee_stop_angle"]), math.pi]
                 j.solref_limit = [passive["knee_stop_timeconst"], 1.0]
     if ground["terrain"] == "stairs":
+        # the viewer's scale (clip planes, free camera, haze) stays the walker's: MuJoCo would
+        # take it from all geoms, the stair's long slabs and landing included (1000 m of landing:
+        # a near clip plane 10 m out, no walker in the video)
+        level = spec.compile().stat
+        spec.stat.extent, spec.stat.center = level.extent, level.center.copy()
         st = ground["stairs"]
         environment.add_stairs(spec, st["rise"], st["tread"], st["count"], st["start_x"],
                                landing=environment.landing_length(st),
