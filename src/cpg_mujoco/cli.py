@@ -402,12 +402,7 @@ def _terrain(args) -> int:
     if args.out:
         check_output_file(args.out, suffixes=(".json",))
     _memory(args, len(args.inclines) + len(args.rises) * len(args.at), sc, args.duration)
-    try:
-        r = experiments.terrain_tolerance(sc, args.inclines, args.rises, args.at, args.duration)
-    except ValueError as exc:
-        raise scenario_mod.ScenarioError(str(exc).replace("incline", "--inclines", 1)
-                                         .replace("rise", "--rises", 1)
-                                         .replace("step place", "--at", 1)) from None
+    r = experiments.terrain_tolerance(sc, args.inclines, args.rises, args.at, args.duration)
     print(f"{r['scenario']}: {args.duration:g} s from its own start (controller "
           f"{'on' if sc['stability.enabled'] else 'off'})")
     for row in r["rows"]:
@@ -579,11 +574,11 @@ def main(argv=None) -> int:
     tt = sub.add_parser("terrain", help="what ground a gait walks on: inclines and single "
                         "steps up (docs/stairs.md)")
     tt.add_argument("scenario")
-    tt.add_argument("--inclines", type=float, nargs="*", default=None,
+    tt.add_argument("--inclines", type=_number(float, -15.0, 15.0), nargs="*", default=None,
                     help="deg, uphill positive (default: -4 to 4 by 1, 0 left out)")
-    tt.add_argument("--rises", type=float, nargs="*", default=None,
+    tt.add_argument("--rises", type=_number(float, 0.0, 0.5, open_lo=True), nargs="*", default=None,
                     help="m, single steps up (default: 0.03 0.05 0.08 0.10)")
-    tt.add_argument("--at", type=float, nargs="+", default=None,
+    tt.add_argument("--at", type=_number(float, -10.0, 100.0), nargs="+", default=None,
                     help="m, where each step's riser stands (default: 3 3.11 3.22 3.33)")
     tt.add_argument("--duration", type=pos, default=20.0)
     tt.add_argument("--memory-limit", **mem)

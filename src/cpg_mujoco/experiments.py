@@ -58,9 +58,10 @@ STEP_AT = (3.0, 3.11, 3.22, 3.33)  # m: a quarter stride apart at stage G's 0.87
 
 def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP_AT,
                       duration: float = 20.0) -> dict:
-    """What ground a gait walks on: the scenario on each incline (ground.incline) and over one
-    step up of each rise at each place (a stair of one step, its landing 1000 m), all as one
-    batch from the scenario's own start; a walk counts when it lasts `duration` s.
+    """What ground a gait walks on: the scenario on each incline (ground.incline, no stair) and
+    over one step up of each rise at each place (a stair of one step, its landing 1000 m, in
+    place of the scenario's terrain), all as one batch from the scenario's own start; a walk
+    counts when it lasts `duration` s.
 
     Where a single step meets the walker's cycle decides whether it survives (docs/stairs.md), so
     each rise is met at several places a fraction of a stride apart."""
@@ -77,7 +78,8 @@ def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP
     cases += [("step", float(r), float(x)) for r in rises for x in step_at]
     runs = []
     for kind, v, x in cases:
-        runs.append(sc.with_overrides({"ground.incline": v} if kind == "incline" else
+        runs.append(sc.with_overrides({"ground.terrain": "flat", "ground.incline": v}
+                                      if kind == "incline" else
                                       {"ground.terrain": "stairs", "ground.stairs.rise": v,
                                        "ground.stairs.count": 1, "ground.stairs.start_x": x,
                                        "ground.stairs.landing": 1000.0}))
