@@ -162,7 +162,8 @@ def test_stairs_are_built_and_sensed(flat):
                               "ground.stairs.count": 4})
     sim = Simulation(sc)
     m = sim.bodies[0].model
-    tops = sorted(m.geom_pos[m.geom(f"stair_{k}").id][2] * 2 for k in range(1, 5))
+    tops = sorted(m.geom_pos[m.geom(f"stair_{k}").id][2] + m.geom_size[m.geom(f"stair_{k}").id][2]
+                  for k in range(1, 5))
     assert tops == pytest.approx([0.15, 0.30, 0.45, 0.60])
     from cpg_mujoco.environment import surface_height
 
