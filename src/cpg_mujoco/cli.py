@@ -411,8 +411,12 @@ def _terrain(args) -> int:
         end = ("walks" if row["walked"] else
                f"falls at {row['fall_time']:.2f} s ({row['cause']})")
         print(f"  {what:<26} {end}, {row['distance']:.2f} m")
-    print(f"  single steps walked: {r['steps_walked']}/{r['steps']} "
-          + ", ".join(f"{100 * k:g} cm {v}/{len(args.at)}" for k, v in r["steps_walked_per_rise"].items()))
+    if r["inclines"]:
+        print(f"  inclines walked: {len(r['inclines_walked'])}/{len(r['inclines'])}")
+    if r["steps"]:
+        print(f"  single steps walked: {r['steps_walked']}/{r['steps']} "
+              + ", ".join(f"{100 * k:g} cm {v}/{len(args.at)}"
+                          for k, v in r["steps_walked_per_rise"].items()))
     if args.out:
         Path(args.out).write_text(json.dumps(r, indent=1))
     return 0

@@ -95,6 +95,7 @@ def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP
     steps = [r for r in rows if r["kind"] == "step"]
     per_rise = {r: sum(s["walked"] for s in steps if s["value"] == r) for r in map(float, rises)}
     return {"scenario": sc["meta.name"], "duration": duration, "rows": rows,
+            "inclines": [r["value"] for r in inc],
             "inclines_walked": [r["value"] for r in inc if r["walked"]],
             "steps_walked": sum(s["walked"] for s in steps), "steps": len(steps),
             "steps_walked_per_rise": per_rise}
