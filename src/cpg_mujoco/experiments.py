@@ -1,4 +1,5 @@
-"""Experiments over many runs: perturbed starts (is a gait a fluke?)."""
+"""Experiments over many runs: perturbed starts (is a gait a fluke?) and the ground it walks on
+(inclines and single steps: terrain_tolerance)."""
 
 from __future__ import annotations
 
