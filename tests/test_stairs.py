@@ -251,6 +251,32 @@ def test_stair_mode_adds_its_tonic_drive_on_the_stairs_only():
     assert S.adapt_mode[0] < 1e-4
 
 
+def test_on_an_uphill_incline_the_stair_mode_alone_acts_throughout():
+    """ground.incline > 0 with no stairs: the stair mode's drive, rising with mode_tau from the
+    start, and no swing, placement or support term (no edges to see); level ground or a downhill
+    incline: the block is off."""
+    def block(incline, **kw):
+        over = {"ground.terrain": "flat", "ground.incline": incline}
+        over.update({f"adaptation.{k}": v for k, v in kw.items()})
+        sc = scenario.load(STAIRS).with_overrides(over)
+        return adaptation.PARAMS(*(np.asarray(v, float)[None] for v in adaptation.pack(sc, None)))
+
+    mode = dict(mode_tau=0.01, hip_clearance=30.0, push_gain=30.0, support_hip=30.0,
+                mode_flexor={"trunk": 2.0, "hip": 0.0, "knee": 0.0, "ankle": 1.0},
+                mode_extensor={"trunk": -2.0, "hip": 0.5, "knee": 0.0, "ankle": 0.0})
+    assert block(0.0, **mode).enabled[0] == 0.0 and block(-3.0, **mode).enabled[0] == 0.0
+    P = block(6.0, **mode)
+    assert P.enabled[0] == 1.0 and P.stairs[0] == 0.0
+    _, S, X = _block()
+    X.on[1] = 0  # a swing, feet anywhere: nothing but the mode
+    for _ in range(100):
+        _step(P, S, X)
+    want = np.zeros(14)
+    want[0], want[1], want[[3, 5]], want[[10, 12]] = 2.0, -2.0, 0.5, 1.0
+    np.testing.assert_allclose(X.feedback, S.adapt_mode[0] * want)
+    assert S.adapt_mode[0] == pytest.approx(1.0, abs=1e-4)
+
+
 def test_a_foot_aimed_before_the_first_riser_is_lifted_only_if_it_overshoots():
     P, S, X = _block(lift_hip=10.0, lift_look=0.5, margin=0.05)
     X.heel_x[:], X.toe_x[:] = [2.3, 1.85], [2.55, 2.1]

@@ -142,7 +142,8 @@ def settings(sc) -> dict:
 
 
 class PARAMS(NamedTuple):
-    enabled: np.ndarray  # 1.0 on (and stairs in the scenario), 0.0 off
+    enabled: np.ndarray  # 1.0 on (and stairs, or an uphill incline, in the scenario), 0.0 off
+    stairs: np.ndarray  # 1.0 with stairs; 0.0 on an uphill incline without them: the stair mode alone
     aim_next: np.ndarray  # 1.0: aim at the tread above the stance foot's; 0.0: the nearest
     start_x: np.ndarray  # m, the first riser
     rise: np.ndarray  # m
@@ -181,8 +182,10 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode")
 
 def pack(sc, body) -> PARAMS:
     a, st = settings(sc), sc["ground.stairs"]
-    on = a["enabled"] and sc["ground.terrain"] == "stairs"
-    return PARAMS(float(on), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"],
+    stairs = sc["ground.terrain"] == "stairs"
+    uphill = sc["ground"].get("incline", 0.0) > 0.0
+    on = a["enabled"] and (stairs or uphill)
+    return PARAMS(float(on), float(stairs), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"],
                   float(st["count"]), landing_length(st), a["trigger_time"], a["margin"],
                   a["pulse"], float(a["pulse_shape"] == "bell"),
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
@@ -269,6 +272,12 @@ def drive(i, P, S, X, dt):
     d, legs = S.adapt_drive[i], S.adapt_leg[i]
     for k in range(d.shape[0]):
         d[k] = 0.0
+    if P.stairs[i] <= 0.0:  # an uphill incline: no edges to see, the stair mode acts throughout
+        S.adapt_mode[i] += dt / P.mode_tau[i] * (1.0 - S.adapt_mode[i])
+        for k in range(d.shape[0]):
+            d[k] += S.adapt_mode[i] * P.mode_drive[i, k]
+            X.feedback[k] += d[k]
+        return
     c = P.rise[i] + P.margin[i]
     last_riser = P.start_x[i] + (P.count[i] - 1.0) * P.tread[i]
     for leg in range(2):
