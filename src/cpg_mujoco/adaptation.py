@@ -273,10 +273,7 @@ def drive(i, P, S, X, dt):
     for k in range(d.shape[0]):
         d[k] = 0.0
     if P.stairs[i] <= 0.0:  # an uphill incline: no edges to see, the stair mode acts throughout
-        S.adapt_mode[i] += dt / P.mode_tau[i] * (1.0 - S.adapt_mode[i])
-        for k in range(d.shape[0]):
-            d[k] += S.adapt_mode[i] * P.mode_drive[i, k]
-            X.feedback[k] += d[k]
+        stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_drive[i], d, X.feedback, dt, True)
         return
     c = P.rise[i] + P.margin[i]
     last_riser = P.start_x[i] + (P.count[i] - 1.0) * P.tread[i]
@@ -349,7 +346,14 @@ def drive(i, P, S, X, dt):
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
               and X.cog_x[0] < last_riser + P.mode_exit[i])
-    S.adapt_mode[i] += dt / P.mode_tau[i] * ((1.0 if inside else 0.0) - S.adapt_mode[i])
+    stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_drive[i], d, X.feedback, dt, inside)
+
+
+@kernel
+def stair_mode(level, i, tau, mode_drive, d, feedback, dt, inside):
+    """The stair mode's level[i] (toward 1 while `inside`, else 0, time constant tau) and its
+    tonic drive added to d; then d into the neurons' input."""
+    level[i] += dt / tau * ((1.0 if inside else 0.0) - level[i])
     for k in range(d.shape[0]):
-        d[k] += S.adapt_mode[i] * P.mode_drive[i, k]
-        X.feedback[k] += d[k]
+        d[k] += level[i] * mode_drive[k]
+        feedback[k] += d[k]

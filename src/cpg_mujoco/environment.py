@@ -55,6 +55,13 @@ def gravity(ground: dict, g: float = 9.81) -> list[float]:
     return [-g * math.sin(a), 0.0, -g * math.cos(a)]
 
 
+def single_step(rise: float, start_x: float) -> dict:
+    """Scenario overrides for one step up of `rise` m at `start_x` m: a stair of one step whose
+    landing (1000 m) is the ground from there on."""
+    return {"ground.terrain": "stairs", "ground.stairs.rise": rise, "ground.stairs.count": 1,
+            "ground.stairs.start_x": start_x, "ground.stairs.landing": 1000.0}
+
+
 def landing_length(stairs: dict) -> float:
     """The landing's length of a scenario's [ground.stairs] table (LANDING_LENGTH when absent:
     scenario files written before the key keep their geometry)."""
@@ -110,5 +117,5 @@ def add_stairs(spec: mujoco.MjSpec, rise: float, tread: float, count: int, start
         length = tread if k < count else landing
         x0 = start_x + (k - 1) * tread
         box(f"stair_{k}", x0, x0 + length, k * rise, "stairs")
-    end = start_x + (count - 1) * tread + landing
+    end = landing_end(start_x, tread, count, landing)
     box("floor_after", end, end + FLOOR_REACH, 0.0, None)

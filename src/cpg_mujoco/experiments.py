@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import stairs
+from .environment import single_step
 from .scenario import Scenario
 from .simulation import Simulation
 
@@ -80,10 +81,7 @@ def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP
     runs = []
     for kind, v, x in cases:
         runs.append(sc.with_overrides({"ground.terrain": "flat", "ground.incline": v}
-                                      if kind == "incline" else
-                                      {"ground.terrain": "stairs", "ground.stairs.rise": v,
-                                       "ground.stairs.count": 1, "ground.stairs.start_x": x,
-                                       "ground.stairs.landing": 1000.0}))
+                                      if kind == "incline" else single_step(v, x)))
     sim = Simulation(runs)
     sim.run(duration)
     rows = []

@@ -36,6 +36,7 @@ import numpy as np
 
 from . import scenario as scenario_mod
 from ._proc import worker_init
+from .environment import single_step
 from .objective import Objective, score, step_rises, walk_terms
 from .rhythm import scenario_behaviour
 
@@ -207,9 +208,7 @@ def step_up(objective: Objective, rise: float | None = None) -> dict:
     None) at objective.step_x."""
     if rise is None:
         rise = step_rises(objective)[0]
-    return {"ground.terrain": "stairs", "ground.stairs.rise": rise,
-            "ground.stairs.count": 1, "ground.stairs.start_x": objective.step_x,
-            "ground.stairs.landing": 1000.0}
+    return single_step(rise, objective.step_x)
 
 
 def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, dict]]:
