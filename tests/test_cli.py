@@ -65,3 +65,17 @@ def test_cli_terrain_lists_inclines_and_single_steps(tmp_path):
     assert all(x["walked"] == (x["cause"] is None) for x in res["rows"])
     bad = _cli("terrain", str(FLAT_WALK), "--inclines", "30", "--duration", "0.1")
     assert bad.returncode == 2 and "--inclines" in bad.stderr and "[-15, 15]" in bad.stderr
+
+
+def test_terrain_tolerance_names_the_scenario_key_of_a_bad_value():
+    import pytest
+
+    from cpg_mujoco import experiments, scenario
+    from conftest import FLAT_WALK
+
+    sc = scenario.load(FLAT_WALK)
+    for kw, key in ((dict(inclines=[30.0]), r"ground\.incline.*\[-15, 15\]"),
+                    (dict(rises=[0.9]), r"ground\.stairs\.rise"),
+                    (dict(step_at=[200.0]), r"ground\.stairs\.start_x")):
+        with pytest.raises(scenario.ScenarioError, match=key):
+            experiments.terrain_tolerance(sc, duration=0.1, **kw)

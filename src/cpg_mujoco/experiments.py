@@ -14,6 +14,15 @@ from .simulation import Simulation
 LANDING_WALK = 5.0  # m walked on the landing that make a climb (docs/stairs.md)
 
 
+def _walk(sim: Simulation, i: int) -> dict:
+    """How run i of a batch ended: walked the whole duration, else when and why it stopped, and
+    the COG's distance."""
+    out, tr = sim.outcome(i), sim.trajectory(i)
+    dist = float(tr["cog"][-1, 0] - tr["cog"][0, 0]) if len(tr["time"]) else 0.0
+    return {"walked": out.cause is None, "fall_time": out.time, "cause": out.cause,
+            "distance": dist}
+
+
 def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: float | None = None,
                      first_seed: int = 0) -> dict:
     """Run n starts with independent normal perturbations (std sigma rad) of the initial pelvis
@@ -28,11 +37,10 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     duration = sc["simulation.duration"] if duration is None else duration
     runs = []
     for i, seed in enumerate(seeds):
-        out = sim.outcome(i)
         tr = sim.trajectory(i)
-        dist = float(tr["cog"][-1, 0] - tr["cog"][0, 0]) if len(tr["time"]) else 0.0
-        run = {"seed": seed, "walked_full_duration": out.cause is None,
-               "fall_time": out.time, "cause": out.cause, "distance": dist}
+        row = _walk(sim, i)
+        run = {"seed": seed, "walked_full_duration": row["walked"], "fall_time": row["fall_time"],
+               "cause": row["cause"], "distance": row["distance"]}
         if sc["ground.terrain"] == "stairs":
             st = stairs.metrics(tr, sim.bodies[i], sc) if len(tr["time"]) else None
             run.update(steps_climbed=st["steps_climbed"] if st else 0,
@@ -66,16 +74,9 @@ def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP
     counts when it lasts `duration` s.
 
     Where a single step meets the walker's cycle decides whether it survives (docs/stairs.md), so
-    each rise is met at several places a fraction of a stride apart."""
-    for v in inclines:
-        if not -15.0 <= v <= 15.0:
-            raise ValueError(f"incline {v!r} deg is out of range; allowed: [-15, 15]")
-    for v in rises:
-        if not 0.0 < v <= 0.5:
-            raise ValueError(f"rise {v!r} m is out of range; allowed: (0, 0.5]")
-    for v in step_at:
-        if not -10.0 <= v <= 100.0:
-            raise ValueError(f"step place {v!r} m is out of range; allowed: [-10, 100]")
+    each rise is met at several places a fraction of a stride apart. A value out of its scenario
+    key's range (ground.incline, ground.stairs.rise, ground.stairs.start_x) raises the scenario's
+    error naming that key, before anything runs."""
     cases = [("incline", float(a), None) for a in inclines]
     cases += [("step", float(r), float(x)) for r in rises for x in step_at]
     runs = []
@@ -86,10 +87,7 @@ def terrain_tolerance(sc: Scenario, inclines=INCLINES, rises=RISES, step_at=STEP
     sim.run(duration)
     rows = []
     for i, (kind, v, x) in enumerate(cases):
-        out, tr = sim.outcome(i), sim.trajectory(i)
-        dist = float(tr["cog"][-1, 0] - tr["cog"][0, 0]) if len(tr["time"]) else 0.0
-        rows.append({"kind": kind, "value": v, "at": x, "walked": out.cause is None,
-                     "fall_time": out.time, "cause": out.cause, "distance": dist})
+        rows.append({"kind": kind, "value": v, "at": x, **_walk(sim, i)})
     inc = [r for r in rows if r["kind"] == "incline"]
     steps = [r for r in rows if r["kind"] == "step"]
     per_rise = {r: sum(s["walked"] for s in steps if s["value"] == r) for r in map(float, rises)}
