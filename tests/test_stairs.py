@@ -251,6 +251,24 @@ def test_stair_mode_adds_its_tonic_drive_on_the_stairs_only():
     assert S.adapt_mode[0] < 1e-4
 
 
+def test_stair_mode_falls_with_its_own_exit_time_constant():
+    """mode_tau_exit: the level rises with mode_tau and falls with mode_tau_exit (absent: with
+    mode_tau, as before the key existed)."""
+    drive = {"mode_flexor": {"trunk": 0.0, "hip": 0.0, "knee": 1.0, "ankle": 0.0}}
+    assert _block(mode_tau=0.4, **drive)[0].mode_tau_exit[0] == 0.4
+    P, S, X = _block(mode_lead=0.5, mode_exit=0.0, mode_tau=0.1, mode_tau_exit=0.01, **drive)
+    X.cog_x[0] = 4.0  # on the stairs
+    for _ in range(100):  # 0.1 s: one rising time constant
+        _step(P, S, X)
+    assert S.adapt_mode[0] == pytest.approx(1.0 - math.exp(-1.0), abs=0.01)
+    X.cog_x[0] = 3.0 + 9 * 0.28 + 0.01  # past the last riser, mode_exit 0: it falls ...
+    top = S.adapt_mode[0]
+    for _ in range(100):  # ... by e in 0.01 s, ten times faster than it rose
+        _step(P, S, X, dt=1e-4)
+    assert S.adapt_mode[0] == pytest.approx(top * math.exp(-1.0), rel=0.01)
+    assert X.feedback[6] == pytest.approx(S.adapt_mode[0])  # right knee flexor, at the level
+
+
 def test_on_an_uphill_incline_the_stair_mode_alone_acts_throughout():
     """ground.incline > 0 with no stairs: the stair mode's drive, rising with mode_tau from the
     start, and no swing, placement or support term (no edges to see); level ground or a downhill

@@ -118,10 +118,14 @@ SCHEMA = {
         # the stair mode: a tonic drive added to every flexor and extensor neuron of a joint type
         # (a descending command that changes the gait, as Taga's tonic input u0 changes its
         # speed) while the COG is on the stairs: from `mode_lead` m before the first riser to
-        # `mode_exit` m past the last; the mode's level follows with time constant mode_tau
+        # `mode_exit` m past the last; the mode's level follows with time constant mode_tau (and
+        # mode_tau_exit where it falls)
         "mode_lead": _f(0.0, 3.0, "m", default=1.0),
         "mode_exit": _f(0.0, 3.0, "m", default=0.5),
         "mode_tau": _f(unit="s", hi=5.0, default=0.3, **POS),
+        # the time constant with which the level falls, leaving the stairs; absent: mode_tau (a
+        # slow onset with a slow exit keeps the stair's gait on the level landing, a fall)
+        "mode_tau_exit": _f(unit="s", hi=5.0, default=None, optional=True, **POS),
         "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
         "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
@@ -169,7 +173,8 @@ class PARAMS(NamedTuple):
     support_knee: np.ndarray  # per m
     mode_lead: np.ndarray  # m
     mode_exit: np.ndarray  # m
-    mode_tau: np.ndarray  # s
+    mode_tau: np.ndarray  # s, the level rising
+    mode_tau_exit: np.ndarray  # s, the level falling
     mode_drive: np.ndarray  # (14) the stair mode's tonic drive of each neuron at level 1
 
 
@@ -192,7 +197,8 @@ def pack(sc, body) -> PARAMS:
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
                   a["support_hip"], a["support_knee"], a["mode_lead"], a["mode_exit"],
-                  a["mode_tau"], mode_drive(a))
+                  a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
+                  mode_drive(a))
 
 
 def mode_drive(a: dict) -> np.ndarray:
@@ -273,7 +279,8 @@ def drive(i, P, S, X, dt):
     for k in range(d.shape[0]):
         d[k] = 0.0
     if P.stairs[i] <= 0.0:  # an uphill incline: no edges to see, the stair mode acts throughout
-        stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_drive[i], d, X.feedback, dt, True)
+        stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_tau_exit[i], P.mode_drive[i], d,
+                   X.feedback, dt, True)
         return
     c = P.rise[i] + P.margin[i]
     last_riser = P.start_x[i] + (P.count[i] - 1.0) * P.tread[i]
@@ -346,14 +353,18 @@ def drive(i, P, S, X, dt):
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
               and X.cog_x[0] < last_riser + P.mode_exit[i])
-    stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_drive[i], d, X.feedback, dt, inside)
+    stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_tau_exit[i], P.mode_drive[i], d,
+               X.feedback, dt, inside)
 
 
 @kernel
-def stair_mode(level, i, tau, mode_drive, d, feedback, dt, inside):
-    """The stair mode's level[i] (toward 1 while `inside`, else 0, time constant tau) and its
-    tonic drive added to d; then d into the neurons' input."""
-    level[i] += dt / tau * ((1.0 if inside else 0.0) - level[i])
+def stair_mode(level, i, tau, tau_exit, mode_drive, d, feedback, dt, inside):
+    """The stair mode's level[i] (toward 1 while `inside`, time constant tau; else toward 0, time
+    constant tau_exit) and its tonic drive added to d; then d into the neurons' input."""
+    if inside:
+        level[i] += dt / tau * (1.0 - level[i])
+    else:
+        level[i] -= dt / tau_exit * level[i]
     for k in range(d.shape[0]):
         d[k] += level[i] * mode_drive[k]
         feedback[k] += d[k]
