@@ -317,6 +317,7 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     r = perturbed_starts(sc, n=2, sigma=0.01, duration=0.5)
     assert r["climbed"] == 0 and r["fraction_climbed"] == 0.0 and r["bad_landings"] == 0
     assert all(run["climbed"] is False and run["steps_climbed"] == 0 for run in r["runs"])
+    assert r["walked_landing"] == 0
     flat = perturbed_starts(scenario.load(FLAT), n=1, sigma=0.01, duration=0.2)
     assert "climbed" not in flat and "climbed" not in flat["runs"][0]
 
@@ -346,4 +347,19 @@ def test_a_climb_counts_once_the_walker_is_5_m_onto_the_landing():
     short = perturbed_starts(sc, n=1, sigma=0.01, duration=6.0)
     assert LANDING_WALK == 5.0
     assert long["climbed"] == 1 and long["runs"][0]["steps_climbed"] == 1
+    assert long["walked_landing"] == 1
     assert short["climbed"] == 0 and not short["runs"][0]["fall_time"]
+    assert short["walked_landing"] == 0
+
+
+def test_a_walk_onto_the_landing_with_bad_landings_is_not_a_climb():
+    """Stage T5b (10 steps of 5 cm) from seed 0 at 0.01 rad climbs every step and walks the 5 m
+    landing in 18.4 s (then walks off its far end), with feet across edges on the way:
+    walked_landing, not climbed."""
+    from cpg_mujoco.experiments import perturbed_starts
+
+    sc = scenario.load(ROOT / "scenarios" / "identified" / "stairs_t5b.toml")
+    r = perturbed_starts(sc, n=1, sigma=0.01, duration=18.4)
+    run = r["runs"][0]
+    assert run["steps_climbed"] == 10 and run["bad_landings"] > 0 and run["walked_landing"]
+    assert not run["climbed"] and r["walked_landing"] == 1 and r["climbed"] == 0

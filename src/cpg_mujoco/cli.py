@@ -382,7 +382,9 @@ def _starts(args) -> int:
               f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
         if "climbed" in r:
             print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked "
-                  f"{LANDING_WALK:g} m on the landing; {r['bad_landings']} bad landings in all")
+                  f"{LANDING_WALK:g} m on the landing with no bad landing "
+                  f"({r['walked_landing']}/{r['n']} with bad landings allowed); "
+                  f"{r['bad_landings']} bad landings in all")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0

@@ -27,9 +27,9 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                      first_seed: int = 0) -> dict:
     """Run n starts with independent normal perturbations (std sigma rad) of the initial pelvis
     pitch and joint angles, as one batch; count how many walk the whole duration. On stairs also
-    how many climb: reach the landing with no bad landing (cpg_mujoco.stairs) and walk
-    LANDING_WALK m on it (the COG that far past the last riser; the whole landing where it is
-    shorter) before a fall, if any."""
+    how many reach the landing and walk LANDING_WALK m on it (the COG that far past the last
+    riser; the whole landing where it is shorter) before a fall, if any (walked_landing), and how
+    many of those did it with no bad landing (climbed, cpg_mujoco.stairs)."""
     sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     seeds = list(range(first_seed, first_seed + n))
     sim = Simulation([sc] * n, seeds=seeds)
@@ -43,11 +43,11 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                "cause": row["cause"], "distance": row["distance"]}
         if sc["ground.terrain"] == "stairs":
             st = stairs.metrics(tr, sim.bodies[i], sc) if len(tr["time"]) else None
+            on_top = bool(st and st["reached_landing"] and st["landing_walked"]
+                          >= min(st["landing_length"], LANDING_WALK) - 1e-9)
             run.update(steps_climbed=st["steps_climbed"] if st else 0,
                        bad_landings=st["bad_landings"] if st else 0,
-                       climbed=bool(st and st["reached_landing"] and st["bad_landings"] == 0
-                                    and st["landing_walked"]
-                                    >= min(st["landing_length"], LANDING_WALK) - 1e-9))
+                       walked_landing=on_top, climbed=on_top and st["bad_landings"] == 0)
         runs.append(run)
     walked = sum(r["walked_full_duration"] for r in runs)
     res = {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
@@ -55,6 +55,7 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
            "fraction_walked": walked / n,
            "median_distance": float(np.median([r["distance"] for r in runs])), "runs": runs}
     if sc["ground.terrain"] == "stairs":
+        res["walked_landing"] = sum(r["walked_landing"] for r in runs)
         res["climbed"] = sum(r["climbed"] for r in runs)
         res["fraction_climbed"] = res["climbed"] / n
         res["bad_landings"] = sum(r["bad_landings"] for r in runs)
