@@ -51,6 +51,23 @@ def test_stairs_are_drawn_as_steps():
     assert not flat.any()
 
 
+def test_stick_panel_on_stairs_draws_the_climb():
+    """On stairs panel (a) spans the COG from 0.5 m before the first riser (x = 3 m) to 0.5 m past
+    the last (5.52 m), or the run's end; no window when the COG never got near the stair."""
+    from cpg_mujoco.loop import trajectory
+
+    sc = scenario.load(ROOT / "scenarios" / "stairs.toml")
+    t = np.arange(0.0, 10.0, 0.01)
+    cog = np.zeros((len(t), 2))
+    cog[:, trajectory.column("cog", "x")] = 0.8 * t
+    traj = {"time": t, "cog": cog}
+    t0, t1 = figures.stairs_window(traj, sc)
+    assert t0 == pytest.approx(2.5 / 0.8, abs=0.011) and t1 == pytest.approx(6.02 / 0.8, abs=0.011)
+    short = {"time": t[:500], "cog": cog[:500]}  # ends at 4 m, on the stairs
+    assert figures.stairs_window(short, sc) == (pytest.approx(2.5 / 0.8, abs=0.011), t[499])
+    assert figures.stairs_window({"time": t[:100], "cog": cog[:100]}, sc) is None
+
+
 def test_tau_s_panel_says_controller_off():
     traj = {"time": np.linspace(0, 1, 11), "tau_s": np.full(11, 27.0), "v_p": np.full(11, np.nan)}
     fig, (a, b) = plt.subplots(2)

@@ -84,6 +84,22 @@ def stride_window(traj: dict, strides: int = WINDOW_STRIDES) -> tuple[float, flo
     return max(0.0, t1 - 3.0), t1
 
 
+def stairs_window(traj: dict, scenario, margin: float = 0.5) -> tuple[float, float] | None:
+    """(t0, t1) of panel (a) on stairs, the climb as the paper's Fig. 6(a) draws it: from the COG
+    `margin` m before the first riser to `margin` m past the last one (or the run's end); None
+    when the COG never came that near the stair."""
+    t = traj["time"]
+    if len(t) == 0:
+        return None
+    _, start, _, tread, count, _ = stairs_args(scenario)
+    x = traj["cog"][:, trajectory.column("cog", "x")]
+    near = np.flatnonzero(x >= start - margin)
+    if len(near) == 0:
+        return None
+    past = np.flatnonzero(x >= start + (count - 1) * tread + margin)
+    return float(t[near[0]]), float(t[past[0]] if len(past) else t[-1])
+
+
 def terrain_profile(scenario, x0: float, x1: float) -> tuple[np.ndarray, np.ndarray]:
     """(x, z) of the walking surface between x0 and x1: flat, or the stairs' risers and treads
     and the landing's end (cpg_mujoco.environment's h(x))."""
@@ -119,9 +135,12 @@ def _legend(ax, trunk: bool = True, **kw) -> None:
 
 def panel_stick(ax, body: Body, traj: dict, every: float = STICK_EVERY, window=None,
                 scenario=None) -> tuple[float, float]:
-    """(a) stick figures every `every` s within `window` (default: stride_window), drawn at their
-    positions on the terrain, with equal axes; returns the window."""
+    """(a) stick figures every `every` s within `window` (default: the climb on stairs,
+    stairs_window, else stride_window), drawn at their positions on the terrain, with equal axes;
+    returns the window."""
     t = traj["time"]
+    if window is None and scenario is not None and scenario["ground.terrain"] == "stairs":
+        window = stairs_window(traj, scenario)
     t0, t1 = window if window is not None else stride_window(traj)
     dt = t[1] - t[0] if len(t) > 1 else 1.0
     step = max(1, int(round(every / dt)))
