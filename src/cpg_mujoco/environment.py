@@ -40,9 +40,15 @@ def surface_height(x, terrain, start_x, rise, tread, count, landing=math.inf):
 
 
 @njit(cache=True)
+def last_riser(start_x, tread, count):
+    """x of the last riser, where the landing at the top of the stairs begins."""
+    return start_x + (count - 1.0) * tread
+
+
+@njit(cache=True)
 def landing_end(start_x, tread, count, landing):
     """x where the landing at the top of the stairs ends."""
-    return start_x + (count - 1.0) * tread + landing
+    return last_riser(start_x, tread, count) + landing
 
 
 def gravity(ground: dict, g: float = 9.81) -> list[float]:

@@ -26,7 +26,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from .analysis import contacts, paper_angles, strikes  # noqa: E402
 from .body import Body  # noqa: E402
 from .loop import trajectory  # noqa: E402
-from .environment import landing_end, stairs_args, surface_height  # noqa: E402
+from .environment import landing_end, last_riser, stairs_args, surface_height  # noqa: E402
 
 PAIR_NAMES = ("trunk", "R hip", "L hip", "R knee", "L knee", "R ankle", "L ankle")
 RIGHT, LEFT, TRUNK = "tab:red", "tab:blue", "0.3"  # the model's leg materials are red / blue too
@@ -96,7 +96,7 @@ def stairs_window(traj: dict, scenario, margin: float = 0.5) -> tuple[float, flo
     near = np.flatnonzero(x >= start - margin)
     if len(near) == 0:
         return None
-    past = np.flatnonzero(x >= start + (count - 1) * tread + margin)
+    past = np.flatnonzero(x >= last_riser(start, tread, count) + margin)
     return float(t[near[0]]), float(t[past[0]] if len(past) else t[-1])
 
 

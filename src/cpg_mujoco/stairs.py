@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from .analysis import contacts, strikes
-from .environment import landing_end, stairs_args
+from .environment import landing_end, last_riser, stairs_args
 from .scorecard import judge
 from .loop import trajectory
 
@@ -94,7 +94,7 @@ def metrics(traj: dict, body, scenario) -> dict | None:
         toe += list(p[:, leg, 2])
     out = landings(np.array(heel), np.array(com), np.array(toe), start, tread, count, landing)
     x = traj["cog"][:, trajectory.column("cog", "x")] if len(traj["time"]) else np.zeros(1)
-    top = start + (count - 1) * tread
+    top = last_riser(start, tread, count)
     out["landing_walked"] = float(max(0.0, min(x.max(), top + landing) - top)) if out[
         "reached_landing"] else 0.0
     out["landing_length"] = landing
