@@ -62,7 +62,7 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
-from .environment import landing_length
+from .environment import landing_length, last_riser
 from .schema import JOINT_TYPE_OF, JOINT_TYPES, POS, OptionalTable, Spec, filled
 from .schema import number as _f
 
@@ -235,7 +235,7 @@ def landing_target(nominal, foot, start_x, tread, count, margin):
     else the nearest of the tread centres, the last spot before the first riser and the first
     spot on the landing."""
     before = start_x - 0.5 * foot - margin
-    top = start_x + (count - 1.0) * tread + 0.5 * foot + margin
+    top = last_riser(start_x, tread, count) + 0.5 * foot + margin
     if nominal <= before or nominal >= top:
         return nominal
     best = before
@@ -266,7 +266,7 @@ def next_tread_target(nominal, stance_mid, foot, start_x, tread, count, margin):
     if k > count - 1.0:
         return nominal
     if k + 1.0 > count - 1.0:
-        return start_x + (count - 1.0) * tread + 0.5 * foot + margin
+        return last_riser(start_x, tread, count) + 0.5 * foot + margin
     return start_x + (k + 0.5) * tread
 
 
@@ -283,7 +283,7 @@ def drive(i, P, S, X, dt):
                    X.feedback, dt, True)
         return
     c = P.rise[i] + P.margin[i]
-    last_riser = P.start_x[i] + (P.count[i] - 1.0) * P.tread[i]
+    top_riser = last_riser(P.start_x[i], P.tread[i], P.count[i])
     for leg in range(2):
         g = legs[leg]
         on = X.on[leg] != 0
@@ -343,16 +343,16 @@ def drive(i, P, S, X, dt):
             if mid > g[4]:
                 d[HIP_EXT[leg]] += P.place_gain[i] * (mid - g[4])
         if (on and g[1] < P.push_duration[i] and mid > P.start_x[i]
-                and mid < last_riser + P.tread[i]):
+                and mid < top_riser + P.tread[i]):
             d[HIP_EXT[leg]] += P.push_gain[i] * P.rise[i]
             d[KNEE_EXT[leg]] += P.push_gain[i] * P.rise[i]
-        if on and mid > P.start_x[i] and mid < last_riser + P.tread[i]:
+        if on and mid > P.start_x[i] and mid < top_riser + P.tread[i]:
             short = P.support_height[i] - (X.cog_z[0] - min(X.heel_z[leg], X.toe_z[leg]))
             if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
                 d[HIP_EXT[leg]] += P.support_hip[i] * short
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
-              and X.cog_x[0] < last_riser + P.mode_exit[i])
+              and X.cog_x[0] < top_riser + P.mode_exit[i])
     stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_tau_exit[i], P.mode_drive[i], d,
                X.feedback, dt, inside)
 
