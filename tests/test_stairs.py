@@ -363,3 +363,32 @@ def test_a_walk_onto_the_landing_with_bad_landings_is_not_a_climb():
     run = r["runs"][0]
     assert run["steps_climbed"] == 10 and run["bad_landings"] > 0 and run["walked_landing"]
     assert not run["climbed"] and r["walked_landing"] == 1 and r["climbed"] == 0
+
+
+def test_trip_reaction_lifts_a_toe_caught_at_a_nosing_and_holds():
+    """The stumbling corrective reaction: a toe within trip_zone before a riser's face and below
+    its edge, the other foot on the ground: hip and knee flexor drive, for trip_hold s after."""
+    P, S, X = _block(trip_hip=2.0, trip_knee=5.0, trip_zone=0.02, trip_hold=0.1)
+    X.heel_x[:], X.toe_x[:] = [3.0, 3.02], [3.25, 3.27]  # left toe 1 cm before riser 2's face
+    X.heel_z[:], X.toe_z[:] = [0.17, 0.2], [0.17, 0.33]  # and 1 cm below its edge (0.34 m)
+    _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(2.0) and X.feedback[8] == pytest.approx(5.0)
+    assert X.feedback[[2, 6]].tolist() == [0.0, 0.0]  # the right toe stands on tread 1
+    X.toe_z[1] = X.heel_z[1] = 0.5  # freed: the reaction holds for trip_hold ...
+    for _ in range(90):
+        _step(P, S, X)
+    assert X.feedback[8] == pytest.approx(5.0)
+    for _ in range(20):  # ... and ends
+        _step(P, S, X)
+    assert not X.feedback.any()
+    X.toe_z[1] = 0.17  # a toe on the lower tread against the riser is a landing, not a trip
+    _step(P, S, X)
+    assert not X.feedback.any()
+    X.toe_z[1], X.on[0] = 0.33, 0  # caught, but the right foot in the air: no reaction
+    _step(P, S, X)
+    assert not X.feedback.any()
+    f = getattr(adaptation.toe_at_nosing, "py_func", adaptation.toe_at_nosing)
+    assert f(3.27, 0.33, 3.0, 0.17, 0.28, 10.0, 0.02)
+    assert not f(3.25, 0.33, 3.0, 0.17, 0.28, 10.0, 0.02)  # 3 cm before the face
+    assert not f(3.27, 0.345, 3.0, 0.17, 0.28, 10.0, 0.02)  # above the edge
+    assert not f(6.0, 1.7, 3.0, 0.17, 0.28, 10.0, 0.02)  # past the last riser

@@ -39,6 +39,16 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
       hip extensor += place_gain * P (ends the swing over the tread);
 - support: while a foot stands on a tread and the COG is less than `support_height` above it,
   by L: hip extensor += support_hip * L, knee extensor += support_knee * L.
+- the stumbling corrective reaction: while a foot's toe is caught at a riser's nosing (its sole
+  point within `trip_zone` before the riser's face and within `trip_zone` below its edge) and
+  the other foot is on the ground, and for `trip_hold` s after:
+      hip flexor += trip_hip,  knee flexor += trip_knee
+  (Forssberg, J. Neurophysiol. 42:936-953, 1979: a touch on the foot's dorsum in swing evokes a
+  flexion that lifts the limb over the obstacle; in humans the elevating strategy after a trip in
+  early swing, Eng, Winter & Patla, Exp. Brain Res. 102:339-349, 1994). The toe's contact
+  sphere (1 cm) touches the step inside that zone, so the test is the cutaneous one, read from
+  the geometry; on the stairs it catches the failure the clearance terms leave, a swing toe that
+  comes down on the next tread's edge and bears weight there.
 
 Zero effect where it sees no stairs: with `enabled = false` or flat terrain `drive` returns before
 it touches anything; with no stair in view its drive is exactly 0 and nothing is added.
@@ -115,6 +125,13 @@ SCHEMA = {
         "support_height": _f(0.5, 1.5, "m", default=0.95),
         "support_hip": _f(-1e3, 1e3, "per m", default=0.0),
         "support_knee": _f(-1e3, 1e3, "per m", default=0.0),
+        # the stumbling corrective reaction (Forssberg 1979; Eng, Winter & Patla 1994): drive to
+        # the hip and knee flexors of a leg whose toe is caught at a riser's nosing, while the
+        # other foot is on the ground and for trip_hold s after; to be identified (0: no effect)
+        "trip_zone": _f(0.0, 0.1, "m", default=0.02),
+        "trip_hold": _f(0.0, 1.0, "s", default=0.1),
+        "trip_hip": _f(-1e3, 1e3, "", default=0.0),
+        "trip_knee": _f(-1e3, 1e3, "", default=0.0),
         # the stair mode: a tonic drive added to every flexor and extensor neuron of a joint type
         # (a descending command that changes the gait, as Taga's tonic input u0 changes its
         # speed) while the COG is on the stairs: from `mode_lead` m before the first riser to
@@ -171,6 +188,10 @@ class PARAMS(NamedTuple):
     support_height: np.ndarray  # m
     support_hip: np.ndarray  # per m
     support_knee: np.ndarray  # per m
+    trip_zone: np.ndarray  # m
+    trip_hold: np.ndarray  # s
+    trip_hip: np.ndarray  # drive
+    trip_knee: np.ndarray  # drive
     mode_lead: np.ndarray  # m
     mode_exit: np.ndarray  # m
     mode_tau: np.ndarray  # s, the level rising
@@ -179,9 +200,10 @@ class PARAMS(NamedTuple):
 
 
 STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode")
-# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 5) per leg: was on
+# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 6) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
-# error of this swing (m), its target (x of the foot midpoint, m; inf: none); adapt_step: the
+# error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
+# was last caught at a nosing (s; inf: never); adapt_step: the
 # latest measured step length (m, 0 before the first); adapt_mode: the stair mode's level (0..1)
 
 
@@ -196,7 +218,8 @@ def pack(sc, body) -> PARAMS:
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
-                  a["support_hip"], a["support_knee"], a["mode_lead"], a["mode_exit"],
+                  a["support_hip"], a["support_knee"], a["trip_zone"], a["trip_hold"],
+                  a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
                   mode_drive(a))
 
@@ -211,8 +234,9 @@ def mode_drive(a: dict) -> np.ndarray:
 
 
 def initial(sc) -> dict:
-    leg = np.zeros((2, 5))
+    leg = np.zeros((2, 6))
     leg[:, 4] = math.inf  # no target before the first lift-off
+    leg[:, 5] = math.inf  # no trip yet
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0))
 
@@ -268,6 +292,19 @@ def next_tread_target(nominal, stance_mid, foot, start_x, tread, count, margin):
     if k + 1.0 > count - 1.0:
         return last_riser(start_x, tread, count) + 0.5 * foot + margin
     return start_x + (k + 0.5) * tread
+
+
+@njit(cache=True)
+def toe_at_nosing(toe_x, toe_z, start_x, rise, tread, count, zone):
+    """Whether a toe's sole point is caught at a riser's nosing: within `zone` before the face of
+    the next riser ahead of it and within `zone` below that riser's edge (never more than half a
+    rise below it, where the toe stands on the lower tread)."""
+    face = next_riser(toe_x, start_x, tread, count)
+    if face - toe_x > zone:  # also inf: past the last riser
+        return False
+    edge = (math.floor((face - start_x) / tread + 0.5) + 1.0) * rise
+    below = edge - toe_z
+    return below >= 0.0 and below <= min(zone, 0.5 * rise)
 
 
 @kernel
@@ -351,6 +388,15 @@ def drive(i, P, S, X, dt):
             if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
                 d[HIP_EXT[leg]] += P.support_hip[i] * short
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
+        if P.trip_hip[i] == 0.0 and P.trip_knee[i] == 0.0:
+            continue
+        g[5] += dt
+        if X.on[other] != 0 and toe_at_nosing(X.toe_x[leg], X.toe_z[leg], P.start_x[i], P.rise[i],
+                                              P.tread[i], P.count[i], P.trip_zone[i]):
+            g[5] = 0.0
+        if g[5] <= P.trip_hold[i]:  # caught, or within the hold after: the reaction
+            d[HIP_FLEX[leg]] += P.trip_hip[i]
+            d[KNEE_FLEX[leg]] += P.trip_knee[i]
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
               and X.cog_x[0] < top_riser + P.mode_exit[i])
     stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_tau_exit[i], P.mode_drive[i], d,
