@@ -263,6 +263,34 @@ def test_step_rise_list_and_inclines_add_one_walk_each(flat):
             Objective.from_table(table)
 
 
+def test_set_speeds_add_one_walk_each_at_that_set_speed(flat):
+    """set_speeds = [v]: every start is also walked with stability.V at v (the thresholds moved
+    with it) and its speed term measured against v; the score is the mean over all the walks."""
+    from dataclasses import replace
+
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import Objective, set_speed_overrides
+
+    over = set_speed_overrides(flat, 0.6)
+    shift = 0.6 - float(np.mean(flat["stability.V"]))
+    assert over["stability.V"] == [0.6] * 6
+    assert over["stability.v_upper"] == pytest.approx(flat["stability.v_upper"] + shift)
+    assert over["stability.v_lower"] == pytest.approx(flat["stability.v_lower"] + shift)
+    base = dict(duration=0.3, starts=2, start_sigma=0.05, speed=2.0, target_speed=1.2)
+    obj = Objective.from_table(dict(set_speeds=[0.6], **base))
+    assert obj.set_speeds == (0.6,)
+    (s, terms), = evaluate_chunk([flat], obj)
+    plain = Objective(**base)
+    (s0, _), = evaluate_chunk([flat], plain)
+    (s1, _), = evaluate_chunk([flat.with_overrides(over)], replace(plain, target_speed=0.6))
+    (s1_wrong, _), = evaluate_chunk([flat.with_overrides(over)], plain)
+    assert s == pytest.approx((s0 + s1) / 2) and s1 != pytest.approx(s1_wrong)
+    assert all("on_set_speed_0.6" in t for t in terms["starts"])
+    for table in ({"set_speeds": [5.0]}, {"set_speeds": 0.6}, {"set_speeds": ["slow"]}):
+        with pytest.raises(ValueError, match="objective.set_speeds"):
+            Objective.from_table(table)
+
+
 def test_pair_term_charges_a_run_without_the_controller_that_does_not_fall():
     """The off run's distance is pushed into [off_min, off_max]; one that does not fall pays as if
     it went off_max further (a slow gait that covers 13 m in T without falling is not the

@@ -37,7 +37,7 @@ import numpy as np
 from . import scenario as scenario_mod
 from ._proc import worker_init
 from .environment import single_step
-from .objective import Objective, score, step_rises, walk_terms
+from .objective import Objective, score, set_speed_overrides, step_rises, walk_terms
 from .rhythm import scenario_behaviour
 
 REJECTED = -1e3  # score of a candidate that breaks the model's meaning (objective.require_oscillation)
@@ -257,14 +257,22 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
                          step_up(objective, rise)))
     for a in objective.inclines:
         variants.append((f"on_incline_{a:g}", {"ground.incline": float(a)}))
+    for vs in objective.set_speeds:  # each candidate's own thresholds, moved with its V
+        variants.append((f"on_set_speed_{vs:g}", lambda sc, vs=vs: set_speed_overrides(sc, vs)))
     # uphill the walker is slower than the set speed and the brake rightly stays off: the tau_s
     # terms (eq. 5 must act) are charged on level ground and over the steps, not on inclines
     level_only = replace(objective, tau_s=0.0, tau_s_idle=0.0)
     extra = []
     for name, overrides in variants:
-        v = Simulation([sc.with_overrides(overrides) for sc in runs[:n_on]], seeds=seeds[:n_on])
+        v = Simulation([sc.with_overrides(overrides(sc) if callable(overrides) else overrides)
+                        for sc in runs[:n_on]], seeds=seeds[:n_on])
         v.run(objective.duration)
-        extra.append((name, v, level_only if name.startswith("on_incline") else objective))
+        obj = objective
+        if name.startswith("on_incline"):
+            obj = level_only
+        elif name.startswith("on_set_speed_"):  # its speed term against the speed it was set
+            obj = replace(objective, target_speed=float(name[len("on_set_speed_"):]))
+        extra.append((name, v, obj))
     for n, c in enumerate(kept):
         scores, terms = [], []
         for j in range(n * k, (n + 1) * k):

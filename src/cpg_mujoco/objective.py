@@ -45,6 +45,13 @@ controller on, on each incline (ground.incline), and its score joins the mean: s
 The tau_s terms below are not charged on inclines: uphill the walker is slower than the set speed
 and a brake that stays off is right there.
 
+With `set_speeds` = a list of speeds (m/s) every start is also walked, with the controller on, at
+each of them as the stability controller's set speed (every entry of stability.V, with
+v_upper and v_lower moved by the same amount, `set_speed_overrides`), its speed term measured
+against that speed: the stability controller sets the walking speed at an unchanged cadence
+(docs/stairs.md), and a stair gait needs the slower speed of one tread per step (0.6 m/s), which
+stage J's gait walks and stage K3's does not.
+
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
     - w_scorecard * P      P = sum over the gait scorecard's features (cpg_mujoco.scorecard) of
@@ -114,6 +121,7 @@ class Objective:
     step_rise: float | tuple = 0.0  # m, or a tuple of heights (from_table turns a list into one)
     step_x: float = 5.0
     inclines: tuple = ()  # deg
+    set_speeds: tuple = ()  # m/s
     stance: float = 0.0
     target_stance: float = 0.6
     scorecard: float = 0.0
@@ -138,7 +146,7 @@ class Objective:
         if unknown:
             raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
         table = dict(table)
-        for name in ("step_rise", "inclines"):  # lists of a TOML file become tuples (hashable)
+        for name in ("step_rise", "inclines", "set_speeds"):  # lists of a TOML file become tuples (hashable)
             if isinstance(table.get(name), list):
                 table[name] = tuple(table[name])
         for v in _as_tuple(table.get("step_rise", 0.0)):
@@ -151,6 +159,12 @@ class Objective:
                 for v in inclines):
             raise ValueError(f"objective.inclines: {inclines!r} is out of range; "
                              "allowed: a list of angles in [-15, 15] deg")
+        speeds = table.get("set_speeds", ())
+        if not isinstance(speeds, tuple) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and 0.2 <= v <= 2.0
+                for v in speeds):
+            raise ValueError(f"objective.set_speeds: {speeds!r} is out of range; "
+                             "allowed: a list of speeds in [0.2, 2] m/s")
         obj = cls(**table)
         for flag in ("pair", "require_oscillation"):
             if not isinstance(getattr(obj, flag), bool):
@@ -162,7 +176,7 @@ class Objective:
             raise ValueError(f"objective.start_seed: {obj.start_seed!r} is out of range; allowed: an "
                              "integer in [0, 2**31)")
         for name in known - {"pair", "starts", "start_seed", "require_oscillation", "step_rise",
-                             "inclines"}:
+                             "inclines", "set_speeds"}:
             v = getattr(obj, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
@@ -182,6 +196,15 @@ class Objective:
 
 def _as_tuple(v) -> tuple:
     return v if isinstance(v, tuple) else (v,)
+
+
+def set_speed_overrides(sc, speed: float) -> dict:
+    """Scenario overrides that walk `sc` at the set speed `speed` (m/s): every entry of
+    stability.V at it, v_upper and v_lower moved by as much as V's mean moved."""
+    shift = speed - float(np.mean(sc["stability.V"]))
+    return {"stability.V": [float(speed)] * len(sc["stability.V"]),
+            "stability.v_upper": sc["stability.v_upper"] + shift,
+            "stability.v_lower": sc["stability.v_lower"] + shift}
 
 
 def step_rises(obj: Objective) -> tuple:
