@@ -392,3 +392,39 @@ def test_trip_reaction_lifts_a_toe_caught_at_a_nosing_and_holds():
     assert not f(3.25, 0.33, 3.0, 0.17, 0.28, 10.0, 0.02)  # 3 cm before the face
     assert not f(3.27, 0.345, 3.0, 0.17, 0.28, 10.0, 0.02)  # above the edge
     assert not f(6.0, 1.7, 3.0, 0.17, 0.28, 10.0, 0.02)  # past the last riser
+
+
+def test_approach_regulation_commands_a_speed_from_the_predicted_footfall_on_tread_1():
+    """At a touch-down within approach_lead of the first riser: the footfall n steps ahead
+    nearest tread 1's centre (+ bias) misses it by e; dv = gain * e / n, clipped; 0 on the
+    stairs. The stability controller then regulates x_cg' - dv."""
+    from cpg_mujoco import stability
+
+    P, S, X = _block(approach_gain=2.0, approach_max=0.1, approach_lead=2.0)
+    _step(P, S, X)  # the right foot's touch-down, 0.5 m ahead of the left: a step
+    # mid 2.625, step 0.5: one step ahead lands at 3.125, 1.5 cm short of tread 1's centre 3.14
+    assert S.adapt_step[0] == pytest.approx(0.5)
+    assert S.adapt_dv[0] == pytest.approx(2.0 * 0.015)
+    f = getattr(adaptation.approach_command, "py_func", adaptation.approach_command)
+    # from 2.0 with 0.5 m steps: two steps to 3.0, 0.14 m short of 3.14
+    assert f(2.0, 0.5, 3.0, 0.28, 0.0, 2.0, 1.0) == pytest.approx(2.0 * 0.14 / 2)
+    assert f(2.0, 0.5, 3.0, 0.28, 0.0, 2.0, 0.1) == pytest.approx(0.1)  # clipped
+    # aimed 0.2 m further (3.34): three steps to 3.5, 0.16 m long: slow down
+    assert f(2.0, 0.5, 3.0, 0.28, 0.2, 2.0, 1.0) == pytest.approx(-2.0 * 0.16 / 3)
+    X.cog_x[0] = 3.05  # past the first riser: no command
+    _step(P, S, X)
+    assert S.adapt_dv[0] == 0.0
+    assert _block()[0].approach_gain[0] == 0.0  # off by default
+    # the brake compares x_cg' - dv with V: at V = 1.0, x_cg' = 1.02 brakes, not with dv = 0.03
+    sc = scenario.load(STAIRS).with_overrides({"stability.V": [1.0] * 6})
+    Ps = stability.PARAMS(*(np.asarray(v, float)[None] for v in stability.pack(sc, None)))
+    Ss = type("S", (), dict(tau_s=np.array([40.0]), adapt_dv=np.array([0.0]),
+                            torque=np.zeros((1, 4, 7))))
+    Xs = type("X", (), dict(brake=np.zeros(2), on=np.array([1, 0, 1]),
+                            cog_v=np.array([1.02, 0.0])))
+    brake = getattr(stability.brake, "py_func", stability.brake)
+    brake(0, Ps, Ss, Xs)
+    assert Xs.brake[0] == 40.0
+    Ss.adapt_dv[0] = 0.03
+    brake(0, Ps, Ss, Xs)
+    assert Xs.brake[0] == 0.0

@@ -39,6 +39,17 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
       hip extensor += place_gain * P (ends the swing over the tread);
 - support: while a foot stands on a tread and the COG is less than `support_height` above it,
   by L: hip extensor += support_hip * L, knee extensor += support_knee * L.
+- the approach regulation (a speed command to the stability controller): at each touch-down
+  while the COG is within `approach_lead` m before the first riser, the footfall that will land
+  on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
+  m + n s, n = max(1, round((c - m) / s)) steps ahead, c = start_x + tread / 2 + `approach_bias`;
+  its error e = c - (m + n s) sets the speed command dv = approach_gain * e / n (clipped to
+  +-approach_max), held to the next touch-down and 0 from the first riser on. The stability
+  controller regulates x_cg' - dv instead of x_cg' (eq. 4's comparison with V and eq. 5's v_p),
+  so the walker hastens or slows at an unchanged cadence (the set speed sets the speed, at an
+  unchanged cadence: docs/stairs.md) and its footfalls shift by e over the n steps. Step length
+  regulated over the last steps of an approach: Lee, Lishman & Thomson (J. Exp. Psychol. Hum.
+  Percept. Perform. 8:448-459, 1982; long jumpers), de Rugy et al. 2002 (above).
 - the stumbling corrective reaction: while a foot's toe is caught at a riser's nosing (its sole
   point within `trip_zone` before the riser's face and within `trip_zone` below its edge) and
   the other foot is on the ground, and for `trip_hold` s after:
@@ -125,6 +136,13 @@ SCHEMA = {
         "support_height": _f(0.5, 1.5, "m", default=0.95),
         "support_hip": _f(-1e3, 1e3, "per m", default=0.0),
         "support_knee": _f(-1e3, 1e3, "per m", default=0.0),
+        # the approach regulation: a speed command to the stability controller from the error of
+        # the predicted footfall on tread 1 (m/s per m), its clip, its lead (m before the first
+        # riser) and the footfall's aim from tread 1's centre (m); to be identified (0: no effect)
+        "approach_gain": _f(-20.0, 20.0, "1/s", default=0.0),
+        "approach_max": _f(0.0, 1.0, "m/s", default=0.1),
+        "approach_lead": _f(0.0, 10.0, "m", default=2.0),
+        "approach_bias": _f(-0.3, 0.3, "m", default=0.0),
         # the stumbling corrective reaction (Forssberg 1979; Eng, Winter & Patla 1994): drive to
         # the hip and knee flexors of a leg whose toe is caught at a riser's nosing, while the
         # other foot is on the ground and for trip_hold s after; to be identified (0: no effect)
@@ -188,6 +206,10 @@ class PARAMS(NamedTuple):
     support_height: np.ndarray  # m
     support_hip: np.ndarray  # per m
     support_knee: np.ndarray  # per m
+    approach_gain: np.ndarray  # 1/s
+    approach_max: np.ndarray  # m/s
+    approach_lead: np.ndarray  # m
+    approach_bias: np.ndarray  # m
     trip_zone: np.ndarray  # m
     trip_hold: np.ndarray  # s
     trip_hip: np.ndarray  # drive
@@ -199,12 +221,13 @@ class PARAMS(NamedTuple):
     mode_drive: np.ndarray  # (14) the stair mode's tonic drive of each neuron at level 1
 
 
-STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode")
+STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 6) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
 # error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
 # was last caught at a nosing (s; inf: never); adapt_step: the
-# latest measured step length (m, 0 before the first); adapt_mode: the stair mode's level (0..1)
+# latest measured step length (m, 0 before the first); adapt_mode: the stair mode's level (0..1);
+# adapt_dv: the approach regulation's speed command (m/s), read by the stability controller
 
 
 def pack(sc, body) -> PARAMS:
@@ -218,7 +241,8 @@ def pack(sc, body) -> PARAMS:
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
-                  a["support_hip"], a["support_knee"], a["trip_zone"], a["trip_hold"],
+                  a["support_hip"], a["support_knee"], a["approach_gain"],
+                  a["approach_max"], a["approach_lead"], a["approach_bias"], a["trip_zone"], a["trip_hold"],
                   a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
                   mode_drive(a))
@@ -238,7 +262,8 @@ def initial(sc) -> dict:
     leg[:, 4] = math.inf  # no target before the first lift-off
     leg[:, 5] = math.inf  # no trip yet
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
-                adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0))
+                adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
+                adapt_dv=np.float64(0.0))
 
 
 @njit(cache=True)
@@ -295,6 +320,17 @@ def next_tread_target(nominal, stance_mid, foot, start_x, tread, count, margin):
 
 
 @njit(cache=True)
+def approach_command(mid, step, start_x, tread, bias, gain, limit):
+    """The approach regulation's speed command (m/s): from a foot set down at `mid` and the step
+    length `step`, the footfall n steps ahead nearest tread 1's centre + bias misses it by e; the
+    command gain * e / n, clipped to +-limit."""
+    aim = start_x + 0.5 * tread + bias
+    n = max(1.0, math.floor((aim - mid) / step + 0.5))
+    e = aim - (mid + n * step)
+    return min(max(gain * e / n, -limit), limit)
+
+
+@njit(cache=True)
 def toe_at_nosing(toe_x, toe_z, start_x, rise, tread, count, zone):
     """Whether a toe's sole point is caught at a riser's nosing: within `zone` before the face of
     the next riser ahead of it and within `zone` below that riser's edge (never more than half a
@@ -331,6 +367,11 @@ def drive(i, P, S, X, dt):
             step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
                 S.adapt_step[i] = step
+                if (P.approach_gain[i] != 0.0 and X.cog_x[0] > P.start_x[i] - P.approach_lead[i]
+                        and X.cog_x[0] < P.start_x[i]):
+                    S.adapt_dv[i] = approach_command(mid, step, P.start_x[i], P.tread[i],
+                                                     P.approach_bias[i], P.approach_gain[i],
+                                                     P.approach_max[i])
             g[1] = 0.0
         elif not on and g[0] != 0.0:  # lift-off: the discrete movement may start
             g[1] = 0.0
@@ -397,6 +438,8 @@ def drive(i, P, S, X, dt):
         if g[5] <= P.trip_hold[i]:  # caught, or within the hold after: the reaction
             d[HIP_FLEX[leg]] += P.trip_hip[i]
             d[KNEE_FLEX[leg]] += P.trip_knee[i]
+    if X.cog_x[0] >= P.start_x[i]:  # on the stairs: no speed command
+        S.adapt_dv[i] = 0.0
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
               and X.cog_x[0] < top_riser + P.mode_exit[i])
     stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_tau_exit[i], P.mode_drive[i], d,

@@ -131,7 +131,10 @@ def brake(i, P, S, X):
     X.brake[0] = 0.0
     X.brake[1] = 0.0
     if P.enabled[i] > 0.0:
-        braking_torque(S.tau_s[i], X.on[2], X.cog_v[0], P.V[i], X.on[0], X.on[1], X.brake)
+        # the environment adaptation's speed command dv (0 but on a stair's approach): the
+        # controller regulates x_cg' - dv (adaptation.py, the approach regulation)
+        braking_torque(S.tau_s[i], X.on[2], X.cog_v[0] - S.adapt_dv[i], P.V[i], X.on[0],
+                       X.on[1], X.brake)
     row = S.torque[i, STABILITY]
     for j in range(row.shape[0]):
         row[j] = 0.0
@@ -162,8 +165,8 @@ def update(i, P, S, X, dt):
         if S.mean_prev[i] != S.mean_prev[i]:  # first instant: no slope yet
             S.mean_prev[i] = mean
         S.v_p[i] = extrapolate(mean, S.mean_prev[i], update * dt, P.horizon[i])
-        S.tau_s[i] = adapt(S.tau_s[i], S.v_p[i], P.v_upper[i], P.v_lower[i], P.k_p[i],
-                           P.tau_s_max[i])
+        S.tau_s[i] = adapt(S.tau_s[i], S.v_p[i] - S.adapt_dv[i], P.v_upper[i], P.v_lower[i],
+                           P.k_p[i], P.tau_s_max[i])
         S.mean_prev[i] = mean
 
 
@@ -188,5 +191,5 @@ def forward_update(sim, i: int) -> None:
     p = sim.params.stability
     vp = sim.predict_forward(i, max(1, int(round(p.horizon[i] / sim.dt))))
     sim.state.v_p[i] = vp
-    sim.state.tau_s[i] = adapt(sim.state.tau_s[i], vp, p.v_upper[i], p.v_lower[i], p.k_p[i],
-                               p.tau_s_max[i])
+    sim.state.tau_s[i] = adapt(sim.state.tau_s[i], vp - sim.state.adapt_dv[i], p.v_upper[i],
+                               p.v_lower[i], p.k_p[i], p.tau_s_max[i])
