@@ -39,7 +39,7 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
       hip extensor += place_gain * P (ends the swing over the tread);
 - support: while a foot stands on a tread and the COG is less than `support_height` above it,
   by L: hip extensor += support_hip * L, knee extensor += support_knee * L.
-- the approach regulation (a speed command to the stability controller): at each touch-down
+- the approach regulation (a speed command to the stability controller): at each step forward
   while the COG is within `approach_lead` m before the first riser, the footfall that will land
   on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
   m + n s, n = max(1, round((c - m) / s)) steps ahead, c = start_x + tread / 2 + `approach_bias`;
@@ -225,9 +225,9 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 6) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
 # error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
-# was last caught at a nosing (s; inf: never); adapt_step: the
-# latest measured step length (m, 0 before the first); adapt_mode: the stair mode's level (0..1);
-# adapt_dv: the approach regulation's speed command (m/s), read by the stability controller
+# was last caught at a nosing (s; inf: never); adapt_step: the latest measured step length (m, 0
+# before the first); adapt_mode: the stair mode's level (0..1); adapt_dv: the approach
+# regulation's speed command (m/s), read by the stability controller
 
 
 def pack(sc, body) -> PARAMS:
@@ -241,8 +241,8 @@ def pack(sc, body) -> PARAMS:
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
-                  a["support_hip"], a["support_knee"], a["approach_gain"],
-                  a["approach_max"], a["approach_lead"], a["approach_bias"], a["trip_zone"], a["trip_hold"],
+                  a["support_hip"], a["support_knee"], a["approach_gain"], a["approach_max"],
+                  a["approach_lead"], a["approach_bias"], a["trip_zone"], a["trip_hold"],
                   a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
                   mode_drive(a))
