@@ -246,32 +246,28 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
     sim = Simulation(runs, seeds=seeds)
     sim.run(objective.duration)
     # the same starts again, controller on, where the objective asks: at a finer time step
-    # (on_fine), over one step up (on_step, or on_step_<rise> for several) and on inclines
-    # (on_incline_<deg>); each such run's score joins the start's mean
-    variants = []
+    # (on_fine), over one step up (on_step, or on_step_<rise> for several), on inclines
+    # (on_incline_<deg>) and at other set speeds (on_set_speed_<m/s>); each such run's score, by
+    # its own objective, joins the start's mean. Uphill the walker is slower than the set speed
+    # and the brake rightly stays off: the tau_s terms (eq. 5 must act) are not charged there.
+    level_only = replace(objective, tau_s=0.0, tau_s_idle=0.0)
+    variants = []  # (name, overrides or a function of the scenario giving them, objective)
     if objective.fine_timestep > 0:
-        variants.append(("on_fine", {"simulation.timestep": objective.fine_timestep}))
+        variants.append(("on_fine", {"simulation.timestep": objective.fine_timestep}, objective))
     rises = step_rises(objective)
     for rise in rises:
         variants.append(("on_step" if len(rises) == 1 else f"on_step_{rise:g}",
-                         step_up(objective, rise)))
+                         step_up(objective, rise), objective))
     for a in objective.inclines:
-        variants.append((f"on_incline_{a:g}", {"ground.incline": float(a)}))
+        variants.append((f"on_incline_{a:g}", {"ground.incline": float(a)}, level_only))
     for vs in objective.set_speeds:  # each candidate's own thresholds, moved with its V
-        variants.append((f"on_set_speed_{vs:g}", lambda sc, vs=vs: set_speed_overrides(sc, vs)))
-    # uphill the walker is slower than the set speed and the brake rightly stays off: the tau_s
-    # terms (eq. 5 must act) are charged on level ground and over the steps, not on inclines
-    level_only = replace(objective, tau_s=0.0, tau_s_idle=0.0)
+        variants.append((f"on_set_speed_{vs:g}", lambda sc, vs=vs: set_speed_overrides(sc, vs),
+                         replace(objective, target_speed=vs)))
     extra = []
-    for name, overrides in variants:
+    for name, overrides, obj in variants:
         v = Simulation([sc.with_overrides(overrides(sc) if callable(overrides) else overrides)
                         for sc in runs[:n_on]], seeds=seeds[:n_on])
         v.run(objective.duration)
-        obj = objective
-        if name.startswith("on_incline"):
-            obj = level_only
-        elif name.startswith("on_set_speed_"):  # its speed term against the speed it was set
-            obj = replace(objective, target_speed=float(name[len("on_set_speed_"):]))
         extra.append((name, v, obj))
     for n, c in enumerate(kept):
         scores, terms = [], []
