@@ -64,7 +64,7 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
 Zero effect where it sees no stairs: with `enabled = false` or flat terrain `drive` returns before
 it touches anything; with no stair in view its drive is exactly 0 and nothing is added.
 
-Its length (over 300 lines) is the design written out beside the code, the schema with the
+Its length (over 450 lines) is the design written out beside the code, the schema with the
 source of each key, and one kernel: the terms act on shared per-leg state within one step, so
 they stay in one place.
 
