@@ -153,18 +153,8 @@ class Objective:
             if v and (not isinstance(v, (int, float)) or isinstance(v, bool) or not 1e-4 <= v <= 0.5):
                 raise ValueError(f"objective.step_rise: {v!r} is out of range; "
                                  "allowed: 0 (off) or [1e-4, 0.5] m, or a list of such heights")
-        inclines = table.get("inclines", ())
-        if not isinstance(inclines, tuple) or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and -15.0 <= v <= 15.0
-                for v in inclines):
-            raise ValueError(f"objective.inclines: {inclines!r} is out of range; "
-                             "allowed: a list of angles in [-15, 15] deg")
-        speeds = table.get("set_speeds", ())
-        if not isinstance(speeds, tuple) or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and 0.2 <= v <= 2.0
-                for v in speeds):
-            raise ValueError(f"objective.set_speeds: {speeds!r} is out of range; "
-                             "allowed: a list of speeds in [0.2, 2] m/s")
+        _check_list(table, "inclines", -15.0, 15.0, "a list of angles in [-15, 15] deg")
+        _check_list(table, "set_speeds", 0.2, 2.0, "a list of speeds in [0.2, 2] m/s")
         obj = cls(**table)
         for flag in ("pair", "require_oscillation"):
             if not isinstance(getattr(obj, flag), bool):
@@ -192,6 +182,15 @@ class Objective:
         if obj.work_reference <= 0:
             raise ValueError("objective.work_reference: must be > 0")
         return obj
+
+
+def _check_list(table: dict, name: str, lo: float, hi: float, allowed: str) -> None:
+    """objective.<name> (a list, already a tuple) holds numbers in [lo, hi], or a clear error."""
+    values = table.get(name, ())
+    if not isinstance(values, tuple) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and lo <= v <= hi
+            for v in values):
+        raise ValueError(f"objective.{name}: {values!r} is out of range; allowed: {allowed}")
 
 
 def _as_tuple(v) -> tuple:
