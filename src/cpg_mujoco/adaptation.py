@@ -429,15 +429,15 @@ def drive(i, P, S, X, dt):
             if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
                 d[HIP_EXT[leg]] += P.support_hip[i] * short
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
-        if P.trip_hip[i] == 0.0 and P.trip_knee[i] == 0.0:
-            continue
-        g[5] += dt
-        if X.on[other] != 0 and toe_at_nosing(X.toe_x[leg], X.toe_z[leg], P.start_x[i], P.rise[i],
-                                              P.tread[i], P.count[i], P.trip_zone[i]):
-            g[5] = 0.0
-        if g[5] <= P.trip_hold[i]:  # caught, or within the hold after: the reaction
-            d[HIP_FLEX[leg]] += P.trip_hip[i]
-            d[KNEE_FLEX[leg]] += P.trip_knee[i]
+        if P.trip_hip[i] != 0.0 or P.trip_knee[i] != 0.0:  # the trip reaction
+            g[5] += dt
+            if X.on[other] != 0 and toe_at_nosing(X.toe_x[leg], X.toe_z[leg], P.start_x[i],
+                                                  P.rise[i], P.tread[i], P.count[i],
+                                                  P.trip_zone[i]):
+                g[5] = 0.0
+            if g[5] <= P.trip_hold[i]:  # caught, or within the hold after
+                d[HIP_FLEX[leg]] += P.trip_hip[i]
+                d[KNEE_FLEX[leg]] += P.trip_knee[i]
     if X.cog_x[0] >= P.start_x[i]:  # on the stairs: no speed command
         S.adapt_dv[i] = 0.0
     inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
