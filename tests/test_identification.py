@@ -214,6 +214,25 @@ def test_stair_terms_reward_steps_climbed_and_penalise_bad_landings():
     assert "steps_climbed" not in walk_terms(sim, 0, Objective(duration=5.0))
 
 
+def test_climb_lean_charges_the_trunk_lean_over_the_climb_above_its_limit():
+    """objective.climb_lean: - w * max(0, mean lean over the climb - climb_lean_max) in rad; a
+    walk with no climb is not charged."""
+    import math
+
+    from cpg_mujoco.objective import Objective, score
+
+    on = dict(distance=3.0, duration=8.0, fell=True, diverged=False, speed=0.5, upright=0.1,
+              stride_cv=0.1, stance=0.6, strides=6, steps_climbed=4, steps_landed=4,
+              bad_landings=0, climb_lean=30.0)
+    plain = score(Objective(duration=10.0), on)
+    obj = Objective(duration=10.0, climb_lean=10.0, climb_lean_max=20.0)
+    assert score(obj, on) == pytest.approx(plain - 10.0 * math.radians(10.0))
+    assert score(obj, dict(on, climb_lean=15.0)) == pytest.approx(plain)
+    assert score(obj, dict(on, climb_lean=None)) == pytest.approx(plain)
+    with pytest.raises(ValueError, match="objective.climb_lean_max"):
+        Objective.from_table({"climb_lean_max": -1.0})
+
+
 def test_step_rise_adds_each_start_over_one_step_up(flat):
     """step_rise: the score is the mean over the starts on flat ground and over one step up at
     step_x (controller on), those runs' terms reported as on_step."""

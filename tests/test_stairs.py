@@ -319,6 +319,8 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     assert all(run["climbed"] is False and run["steps_climbed"] == 0 for run in r["runs"])
     assert r["walked_landing"] == 0
     assert r["climb_stability"]["runs"] == 0 and r["climb_stability"]["median_at_clip_fraction"] is None
+    assert r["climb_trunk_lean"] == dict(runs=0, median_approach_mean=None, median_climb_mean=None,
+                                         largest_climb_max=None)
     flat = perturbed_starts(scenario.load(FLAT), n=1, sigma=0.01, duration=0.2)
     assert "climbed" not in flat and "climbed" not in flat["runs"][0]
 
@@ -353,6 +355,35 @@ def test_climb_activity_measures_the_controller_between_the_first_and_last_riser
     assert climb_activity(dict(tr, cog=tr["cog"] * [0.0, 1.0]), sc) is None
     assert climb_activity(tr, scenario.load(FLAT)) is None
     assert climb_activity(tr, sc.with_overrides({"stability.enabled": False})) is None
+
+
+def test_trunk_lean_on_the_approach_and_over_the_climb():
+    """The HAT's lean from vertical is pitch + lumbar (the root frame's pitch and the lumbar
+    hinge, both forward positive): upright-ish (5 deg) on the approach after the start's 2 s,
+    leaning 15 to 35 deg over the climb, 60 deg past the top (not the climb's)."""
+    from cpg_mujoco.body import build_model
+    from cpg_mujoco.environment import last_riser
+
+    sc = scenario.load(STAIRS)
+    body = build_model(sc)
+    first = sc["ground.stairs.start_x"]
+    top = last_riser(first, sc["ground.stairs.tread"], sc["ground.stairs.count"])
+    t = np.arange(0.0, 20.0, 0.01)
+    x = 0.5 * t
+    climb = (x >= first) & (x < top)
+    lean = np.where(climb, np.interp(x, [first, top], [15.0, 35.0]), 5.0)
+    lean = np.where(x >= top, 60.0, np.where(t < 2.0, -20.0, lean))
+    qpos = np.zeros((len(t), body.model.nq))
+    qpos[:, 2] = np.radians(lean) * 0.25  # split between the pelvis and the lumbar hinge
+    qpos[:, 3] = np.radians(lean) * 0.75
+    tr = {"time": t, "cog": np.stack([x, np.ones_like(x)], axis=1), "qpos": qpos,
+          "qvel": np.zeros((len(t), body.model.nv))}
+    out = stairs.trunk_lean(tr, body, sc)
+    assert out["approach_mean"] == pytest.approx(5.0)
+    assert out["climb_mean"] == pytest.approx(25.0, abs=0.1)
+    assert out["climb_max"] == pytest.approx(35.0, abs=0.1)
+    none = stairs.trunk_lean({k: v[x < first] for k, v in tr.items()}, body, sc)
+    assert none["climb_mean"] is None and none["approach_mean"] == pytest.approx(5.0)
 
 
 def test_a_bell_pulse_rises_from_and_returns_to_zero():

@@ -394,6 +394,13 @@ def _starts(args) -> int:
                       f"(median; worst run {100 * cs['worst_at_clip_fraction']:.0f}%), eq. 5 "
                       f"changes it {cs['median_changes_per_second']:.1f} times/s, brake on "
                       f"{100 * cs['median_brake_on_fraction']:.0f}%")
+            tl = r["climb_trunk_lean"]
+            if tl["runs"]:
+                ap = tl["median_approach_mean"]
+                print(f"  trunk lean (HAT from vertical, forward +, {tl['runs']} runs): climb "
+                      f"{tl['median_climb_mean']:.1f} deg (median of the means; largest "
+                      f"{tl['largest_climb_max']:.1f})"
+                      + (f", approach {ap:.1f} deg" if ap is not None else ""))
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0

@@ -55,7 +55,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     how many reach the landing and walk LANDING_WALK m on it (the COG that far past the last
     riser; the whole landing where it is shorter) before a fall, if any (walked_landing), and how
     many of those did it with no bad landing (climbed, cpg_mujoco.stairs), and how the stability
-    controller acted over each climb (climb_activity; medians over the runs)."""
+    controller acted over each climb (climb_activity; medians over the runs) and how far the trunk
+    leaned on it (stairs.trunk_lean: median of the runs' means, the largest of their maxima)."""
     sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     seeds = list(range(first_seed, first_seed + n))
     sim = Simulation([sc] * n, seeds=seeds)
@@ -74,7 +75,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
             run.update(steps_climbed=st["steps_climbed"] if st else 0,
                        bad_landings=st["bad_landings"] if st else 0,
                        walked_landing=on_top, climbed=on_top and st["bad_landings"] == 0,
-                       climb_stability=climb_activity(tr, sc))
+                       climb_stability=climb_activity(tr, sc),
+                       trunk_lean=st["trunk_lean"] if st else None)
         runs.append(run)
     walked = sum(r["walked_full_duration"] for r in runs)
     res = {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
@@ -92,7 +94,19 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
             **{f"median_{k}": float(np.median([a[k] for a in acts])) if acts else None
                for k in ("at_clip_fraction", "changes_per_second", "brake_on_fraction")},
             "worst_at_clip_fraction": max((a["at_clip_fraction"] for a in acts), default=None)}
+        leans = [r["trunk_lean"] for r in runs
+                 if r["trunk_lean"] and r["trunk_lean"]["climb_mean"] is not None]
+        res["climb_trunk_lean"] = {
+            "runs": len(leans),
+            "median_approach_mean": _median([lean["approach_mean"] for lean in leans]),
+            "median_climb_mean": _median([lean["climb_mean"] for lean in leans]),
+            "largest_climb_max": max((lean["climb_max"] for lean in leans), default=None)}
     return res
+
+
+def _median(values: list) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.median(values)) if values else None
 
 
 INCLINES = (-4.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0, 4.0)  # deg: `cpg-walk terrain`'s default

@@ -8,7 +8,10 @@ tread the foot stands on, or its heel or toe reaches past a tread's edge (docs/s
 
 metrics.json's `stairs` section (stairs runs only): landings on the stairs, bad landings, the
 highest step a foot landed on (steps climbed), whether a foot reached the landing and how far the
-COG walked on it.
+COG walked on it, and the trunk's lean (the HAT from vertical, th1 - 90 deg, forward positive) on
+the flat approach and over the climb: a gait can pass the hip and knee features with its pelvis
+pitched far forward, so the lean is shown beside them (measured, not judged: no human range is
+in data/human_stairs.toml yet).
 
 The stairs scorecard (data/human_stairs.toml): peak hip flexion, peak knee flexion and stance
 fraction of the strides whose heel strike lands on a tread (steps 1..count-1), both legs, the
@@ -25,7 +28,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .analysis import contacts, strikes
+from .analysis import contacts, paper_angles, strikes
 from .environment import landing_end, last_riser, stairs_args
 from .scorecard import judge
 from .loop import trajectory
@@ -98,6 +101,37 @@ def metrics(traj: dict, body, scenario) -> dict | None:
     out["landing_walked"] = float(max(0.0, min(x.max(), top + landing) - top)) if out[
         "reached_landing"] else 0.0
     out["landing_length"] = landing
+    out["trunk_lean"] = trunk_lean(traj, body, scenario)
+    return out
+
+
+APPROACH_SKIP = 2.0  # s: the start's transient, left out of the approach's lean
+
+
+def trunk_lean(traj: dict, body, scenario) -> dict:
+    """The HAT's lean from vertical (th1 - 90 deg, forward positive; cpg_mujoco.body), degrees:
+    its mean on the flat approach (after APPROACH_SKIP s, the COG before the first riser) and its
+    mean and largest over the climb (the COG from the first riser to the last); None where the
+    run has no such samples."""
+    out = dict(approach_mean=None, climb_mean=None, climb_max=None)
+    t = traj["time"]
+    if not len(t):
+        return out
+    _, start, _, tread, count, _ = stairs_args(scenario)
+    x = traj["cog"][:, trajectory.column("cog", "x")]
+    approach = (t >= APPROACH_SKIP) & (x < start)
+    climb = (x >= start) & (x < last_riser(start, tread, int(count)))
+    keep = approach | climb
+    if not keep.any():
+        return out
+    th, _ = paper_angles(traj["qpos"][keep], traj["qvel"][keep], body.joint_qpos, body.joint_dof,
+                         body.foot_flat_angle)
+    lean = np.degrees(th[:, 0]) - 90.0
+    a, c = lean[approach[keep]], lean[climb[keep]]
+    if len(a):
+        out["approach_mean"] = float(a.mean())
+    if len(c):
+        out.update(climb_mean=float(c.mean()), climb_max=float(c.max()))
     return out
 
 
@@ -156,6 +190,12 @@ def format_report(section: dict | None, card: dict | None) -> str:
                 " m walked on it" if section["reached_landing"] else "not reached")
              + f"; {section['bad_landings']} bad landings of {section['landings_on_stairs']} on "
              "the stairs"]
+    lean = section.get("trunk_lean") or {}
+    if lean.get("climb_mean") is not None:
+        ap = lean["approach_mean"]
+        lines.append("  trunk lean (HAT from vertical, forward +): "
+                     + (f"approach {ap:.1f} deg, " if ap is not None else "")
+                     + f"climb mean {lean['climb_mean']:.1f} deg, largest {lean['climb_max']:.1f}")
     if card is not None:
         lines.append(f"stairs scorecard ({card['strides']} strides on treads): "
                      f"{card['passed']} pass, {card['failed']} fail, {card['unmeasured']} "
