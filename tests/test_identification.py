@@ -105,6 +105,59 @@ def test_resume_after_a_kill_reproduces_the_uninterrupted_search(search_file, tm
     assert strip(h_full) == strip(h_part)
 
 
+VALIDATED = SEARCH.replace("workers = 1\n", "workers = 1\nvalidate_starts = 2\n").replace(
+    "duration = 0.15\n", "duration = 0.15\nstarts = 2\nstart_sigma = 0.05\nstart_seed = 7\n")
+
+
+def test_validating_starts_pick_the_written_candidate_and_leave_the_search_path(tmp_path):
+    """search.validate_starts: each generation's best is also scored on starts of its own (seeds
+    after the searched ones by default), the best there is written (provenance says so); the
+    CMA-ES path (generation bests, best so far) is that of the same search without it, and a
+    resume reproduces the uninterrupted run."""
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import Objective
+
+    plain_file, val_file = tmp_path / "plain.toml", tmp_path / "val.toml"
+    plain_file.write_text(VALIDATED.replace("validate_starts = 2\n", ""))
+    val_file.write_text(VALIDATED)
+    cfg = load_search(val_file)
+    assert cfg.validate_starts == 2 and cfg.validate_seed == 9  # start_seed 7 + 2 starts
+    plain = run_search(load_search(plain_file), tmp_path / "plain", log=_quiet)
+    full = run_search(cfg, tmp_path / "full", log=_quiet)
+    hist = [json.loads(x) for x in (tmp_path / "full" / "history.jsonl").read_text().splitlines()]
+    hist_plain = [json.loads(x) for x in (tmp_path / "plain" / "history.jsonl").read_text().splitlines()]
+    assert [(h["best"], h["best_so_far"]) for h in hist] == [
+        (h["best"], h["best_so_far"]) for h in hist_plain]
+    assert full["validation"] == max([h["validated"] for h in hist] + [full["validation"]])
+    assert hist[-1]["best_validated_so_far"] == full["validation"]
+    assert plain["validation"] is None
+    # the written candidate, scored on the validating starts, gives its recorded value
+    best = scenario.load(tmp_path / "full" / "best.toml")
+    (v, _), = evaluate_chunk([best], Objective(duration=0.15, starts=2, start_sigma=0.05,
+                                               start_seed=9))
+    assert v == pytest.approx(full["validation"])
+    assert "validated" in best["meta.source"] and "seeds 9-10" in best["meta.source"]
+    cfg.generations = 1
+    run_search(cfg, tmp_path / "part", log=_quiet)
+    cfg.generations = 3
+    resumed = run_search(cfg, tmp_path / "part", resume=True, log=_quiet)
+    assert resumed == full
+    with pytest.raises(ValueError, match="validate_starts"):  # a checkpoint without validation
+        run_search(cfg, tmp_path / "plain", resume=True, log=_quiet)
+
+
+@pytest.mark.parametrize("edit,msg", [
+    (("validate_starts = 2", "validate_starts = 1"), "search.validate_starts"),
+    (("start_sigma = 0.05", "start_sigma = 0.0"), "objective.start_sigma > 0"),
+    (("validate_starts = 2", "validate_starts = 2\nvalidate_seed = -1"), "search.validate_seed"),
+])
+def test_bad_validating_starts(tmp_path, edit, msg):
+    p = tmp_path / "s.toml"
+    p.write_text(VALIDATED.replace(*edit))
+    with pytest.raises(scenario.ScenarioError, match=msg):
+        load_search(p)
+
+
 def test_refuses_to_overwrite_a_search(search_file, tmp_path):
     cfg = load_search(search_file)
     out = tmp_path / "run"

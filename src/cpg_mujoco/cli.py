@@ -170,8 +170,10 @@ def _identify(args) -> int:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    print(f"best objective {summary['score']:.4f} at generation {summary['generation']}; "
-          f"scenario in {Path(args.out) / 'best.toml'}")
+    v = summary.get("validation")
+    print(f"best objective {summary['score']:.4f} at generation {summary['generation']}"
+          + ("" if v is None else f" (validating starts: {v:.4f}, the best on them)")
+          + f"; scenario in {Path(args.out) / 'best.toml'}")
     return 0
 
 

@@ -14,6 +14,14 @@ best so far) atomically; `--resume` continues after a kill and reproduces the un
 The best candidate is written as its base scenario plus changes (``base`` and the searched keys)
 whose meta.source records the search file, seed, generation and objective value.
 
+With ``validate_starts = N`` in [search], each generation's best candidate (and the start point)
+is also scored on N perturbed starts of its own (seeds from ``validate_seed``, by default the
+ones after the searched starts' seeds; the objective's start_sigma), and the candidate written is
+the one best on those: a search on a few fixed starts fits those starts (a candidate that
+climbs from 8 of them may climb from fewer of 20 than its start), and the starts it was not
+fitted to tell which candidate generalises. CMA-ES itself still sees only the searched starts, so
+the search's path is the same with or without validation.
+
 (Over 300 lines because the search file's parsing, the CMA-ES loop with its checkpoint, and the
 two evaluators it hands generations to form one resumable contract: a checkpoint written by one
 part is read by the others.)
@@ -67,10 +75,12 @@ class SearchConfig:
     workers: int
     engine: str
     dask_address: str
+    validate_starts: int = 0
+    validate_seed: int = 0
 
 
 SEARCH_KEYS = {"scenario", "seed", "generations", "population", "sigma0", "workers", "engine",
-               "dask_address"}
+               "dask_address", "validate_starts", "validate_seed"}
 
 
 def _split(key: str) -> list:
@@ -196,6 +206,12 @@ def load_search(path: str | Path, overrides: dict | None = None) -> SearchConfig
     engine = s.get("engine", "local")
     if engine not in ("local", "dask"):
         raise scenario_mod.ScenarioError(f"search.engine: {engine!r} is not allowed; allowed: 'local', 'dask'")
+    validate_starts = need("validate_starts", int, 0, 1000, 0)
+    if validate_starts == 1 or (validate_starts and objective.start_sigma <= 0):
+        raise scenario_mod.ScenarioError(
+            f"search.validate_starts: {validate_starts!r} is not allowed; allowed: 0 (off) or "
+            "[2, 1000] perturbed starts, with objective.start_sigma > 0")
+    validate_seed = need("validate_seed", int, 0, 2**31 - 1, objective.start_seed + objective.starts)
     return SearchConfig(
         path=path, base=base, parameters=params, objective=objective,
         seed=need("seed", int, 1, 2**31 - 1, 1),
@@ -204,6 +220,7 @@ def load_search(path: str | Path, overrides: dict | None = None) -> SearchConfig
         sigma0=need("sigma0", (int, float), 1e-6, 1.0, 0.2),
         workers=need("workers", int, 0, 1024, 0),
         engine=engine, dask_address=s.get("dask_address", ""),
+        validate_starts=validate_starts, validate_seed=validate_seed,
     )
 
 
@@ -383,11 +400,17 @@ def run_search(cfg: SearchConfig, out: Path, resume: bool = False, log=print) ->
     out = Path(out)
     ckpt = out / "checkpoint.pkl"
     history_path = out / "history.jsonl"
+    validation = (replace(cfg.objective, starts=cfg.validate_starts, start_seed=cfg.validate_seed)
+                  if cfg.validate_starts else None)
     if resume:
         if not ckpt.exists():
             raise FileNotFoundError(f"--resume: no checkpoint in {out}")
         state = pickle.loads(ckpt.read_bytes())
         es, best, generation = state["es"], state["best"], state["generation"]
+        validated = state.get("validated")
+        if validation is not None and validated is None:
+            raise ValueError(f"--resume: the checkpoint in {out} was written without "
+                             "search.validate_starts; resume it with the search file it ran with")
         np.random.set_state(state["rng"])
         log(f"resuming {out} after generation {generation}")
     else:
@@ -404,14 +427,23 @@ def run_search(cfg: SearchConfig, out: Path, resume: bool = False, log=print) ->
         generation = 0
         history_path.write_text("")
     evaluator = make_evaluator(cfg)
+
+    def validate(sc) -> float:
+        (v, _), = evaluator.map([[sc]], validation)[0]
+        return float(v)
+
     try:
         if not resume:  # the start point itself is the first best: a search never ends worse
             start = _denormalise(cfg, x0)
-            (s0, t0_terms), = evaluator.map([[set_parameters(cfg.base, cfg.parameters, start)]],
-                                            cfg.objective)[0]
+            start_sc = set_parameters(cfg.base, cfg.parameters, start)
+            (s0, t0_terms), = evaluator.map([[start_sc]], cfg.objective)[0]
             best = {"score": float(s0), "values": start.tolist(), "generation": 0,
                     "terms": t0_terms}
-            log(f"start point: objective {s0:.3f}")
+            validated = None
+            if validation is not None:
+                validated = dict(best, validation=validate(start_sc))
+            log(f"start point: objective {s0:.3f}"
+                + (f", validated {validated['validation']:.3f}" if validated else ""))
         while generation < cfg.generations:
             t0 = time.perf_counter()
             Z = es.ask()
@@ -434,24 +466,37 @@ def run_search(cfg: SearchConfig, out: Path, resume: bool = False, log=print) ->
             es.tell(Z, [-s for s in scores])
             generation += 1
             k_best = int(np.argmax(scores))
-            if scores[k_best] > best["score"]:
-                best = {"score": float(scores[k_best]),
+            gen_best = {"score": float(scores[k_best]),
                         "values": _denormalise(cfg, Z[k_best]).tolist(),
                         "generation": generation, "terms": terms[k_best]}
+            if scores[k_best] > best["score"]:
+                best = gen_best
+            v = None
+            if validation is not None and k_best in valid:
+                v = validate(candidates[valid.index(k_best)])
+                if v > validated["validation"]:
+                    validated = dict(gen_best, validation=v)
             wall = time.perf_counter() - t0
             rec = {"generation": generation, "best": float(max(scores)),
                    "median": float(np.median(scores)), "best_so_far": best["score"],
                    "sigma": float(es.sigma), "wall_s": round(wall, 3)}
+            if validation is not None:
+                rec.update(validated=v, best_validated_so_far=validated["validation"],
+                           best_validated_generation=validated["generation"])
             with open(history_path, "a") as fh:
                 fh.write(json.dumps(rec) + "\n")
             _atomic_write(ckpt, pickle.dumps({"es": es, "best": best, "generation": generation,
-                                              "rng": np.random.get_state()}))
+                                              "rng": np.random.get_state(),
+                                              "validated": validated}))
             log(f"gen {generation:4d}  best {rec['best']:9.3f}  median {rec['median']:9.3f}  "
-                f"best-so-far {best['score']:9.3f}  sigma {es.sigma:.3g}  {wall:.1f} s")
+                f"best-so-far {best['score']:9.3f}  sigma {es.sigma:.3g}  {wall:.1f} s"
+                + ("" if validation is None else
+                   f"  validated {'-' if v is None else f'{v:.3f}'} (best "
+                   f"{validated['validation']:.3f}, gen {validated['generation']})"))
     finally:
         evaluator.close()
     plot_history(history_path, out / "history.png")
-    return write_best(cfg, out, best)
+    return write_best(cfg, out, best if validation is None else validated)
 
 
 def plot_history(history_path: Path, png: Path) -> None:
@@ -466,6 +511,11 @@ def plot_history(history_path: Path, png: Path) -> None:
     ax.plot(g, [r["best"] for r in rows], ".", ms=2, label="generation best")
     ax.plot(g, [r["median"] for r in rows], lw=0.8, label="generation median")
     ax.plot(g, [r["best_so_far"] for r in rows], lw=1.5, label="best so far")
+    if "validated" in rows[0]:
+        ax.plot(g, [np.nan if r["validated"] is None else r["validated"] for r in rows], "x",
+                ms=3, label="generation best, validating starts")
+        ax.plot(g, [r["best_validated_so_far"] for r in rows], lw=1.5,
+                label="best so far, validating starts")
     ax.set_xlabel("generation")
     ax.set_ylabel("objective")
     ax.legend()
@@ -497,9 +547,14 @@ def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
     from .scenario_toml import dumps
 
     sc = set_parameters(cfg.base, cfg.parameters, best["values"])
+    validated = ""
+    if "validation" in best:
+        last = cfg.validate_seed + cfg.validate_starts - 1
+        validated = (f", validated {best['validation']:.4f} on {cfg.validate_starts} starts, "
+                     f"seeds {cfg.validate_seed}-{last}")
     provenance = (f"cpg-walk identify {cfg.path.name} (seed {cfg.seed}, generation "
                   f"{best['generation']} of {cfg.generations}, population {cfg.population}, "
-                  f"objective {best['score']:.4f})")
+                  f"objective {best['score']:.4f}{validated})")
     rel = lambda p: Path(os.path.relpath(p, out.resolve())).as_posix() if p else None  # noqa: E731
     changes = {"base": rel(cfg.base.path), "meta": {"source": provenance},
                **searched_tables(sc.data, cfg.parameters)}
@@ -508,6 +563,7 @@ def write_best(cfg: SearchConfig, out: Path, best: dict) -> dict:
               + ", ".join(p.name for p in cfg.parameters) + "\n")
     _atomic_write(out / "best.toml", (header + dumps(changes)).encode())
     summary = {"provenance": provenance, "score": best["score"], "generation": best["generation"],
+               "validation": best.get("validation"),
                "parameters": {p.name: v for p, v in zip(cfg.parameters, best["values"])},
                "terms": best["terms"]}
     _atomic_write(out / "best.json", json.dumps(summary, indent=1).encode())
