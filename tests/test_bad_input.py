@@ -143,6 +143,10 @@ CASES = [  # (case, argv, message regex); every case exits 2
     ("starts --sigma 2", ["starts", S, "--sigma", "2"], r"argument --sigma: 2 is out of range; allowed: a number in \[0, 0\.5\]"),
     ("starts --out below a file", ["starts", S, "--n", "1", "--duration", "0.05", "--out", f"{T}/file/s.json"],
      r"--out .*is a file, not a folder"),
+    ("starts --rise on flat ground", ["starts", S, "--rise", "0.1"],
+     r"--rise: .* has ground\.terrain 'flat'; allowed only with stairs scenarios"),
+    ("starts --rise too high", ["starts", "stairs", "--rise", "0.9"],
+     r"--rise: ground\.stairs\.rise: 0\.9 is out of range; allowed: a number in \(0, 0\.5\] m"),
 ]
 
 

@@ -325,6 +325,21 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     assert "climbed" not in flat and "climbed" not in flat["runs"][0]
 
 
+def test_starts_walk_a_stair_scenario_on_another_rise(tmp_path):
+    """`cpg-walk starts --rise`: the same scenario on its stair with that rise (the JSON says
+    which)."""
+    import json
+
+    from cpg_mujoco.cli import main
+
+    out = tmp_path / "s.json"
+    assert main(["starts", str(STAIRS), "--rise", "0.05", "--n", "1", "--duration", "0.2",
+                 "--threads", "1", "--out", str(out)]) == 0
+    r, = json.loads(out.read_text())
+    assert r["rise"] == 0.05 and r["n"] == 1
+    assert scenario.load(STAIRS)["ground.stairs.rise"] == 0.17
+
+
 def test_climb_activity_measures_the_controller_between_the_first_and_last_riser():
     """tau_s at a clip before the first riser and after the last, adapting on the stairs: over
     the climb it is never at a clip and changes every sample; a climb shorter than CLIMB_MIN, a

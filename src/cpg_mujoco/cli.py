@@ -370,10 +370,17 @@ def _starts(args) -> int:
 
     from .recorder import check_output_file
 
-    names = {"simulation.duration": "--duration", "simulation.initial_perturbation": "--sigma"}
-    scenarios = [_override(scenario_mod.load(p), {"simulation.duration": args.duration,
-                                                 "simulation.initial_perturbation": args.sigma},
-                           names) for p in args.scenarios]
+    names = {"simulation.duration": "--duration", "simulation.initial_perturbation": "--sigma",
+             "ground.stairs.rise": "--rise"}
+    scenarios = []
+    for p in args.scenarios:
+        sc = scenario_mod.load(p)
+        if args.rise is not None and sc["ground.terrain"] != "stairs":
+            raise UsageError(f"--rise: {p} has ground.terrain {sc['ground.terrain']!r}; allowed "
+                             "only with stairs scenarios")
+        scenarios.append(_override(sc, {"simulation.duration": args.duration,
+                                        "simulation.initial_perturbation": args.sigma,
+                                        "ground.stairs.rise": args.rise}, names))
     if args.out:
         check_output_file(args.out, suffixes=(".json",))
     for sc in scenarios:
@@ -382,7 +389,8 @@ def _starts(args) -> int:
     for sc in scenarios:
         r = perturbed_starts(sc, n=args.n, sigma=args.sigma, duration=args.duration)
         res.append(r)
-        print(f"{r['scenario']}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
+        on = f" on a rise of {args.rise:g} m" if args.rise is not None else ""
+        print(f"{r['scenario']}{on}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
               f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
         if "climbed" in r:
             print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked "
@@ -591,6 +599,8 @@ def main(argv=None) -> int:
     p2.add_argument("--n", type=_number(int, 1, 10000), default=20, help="starts per scenario")
     p2.add_argument("--sigma", type=_number(float, 0.0, 0.5), default=0.02, help="rad")
     p2.add_argument("--duration", type=pos)
+    p2.add_argument("--rise", type=pos, help="stairs scenarios: walk them on their stair with "
+                    "this rise (m; override ground.stairs.rise), for a gait's margin in the rise")
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.add_argument("--threads", **threads)

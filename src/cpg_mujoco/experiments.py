@@ -84,6 +84,7 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
            "fraction_walked": walked / n,
            "median_distance": float(np.median([r["distance"] for r in runs])), "runs": runs}
     if sc["ground.terrain"] == "stairs":
+        res["rise"] = sc["ground.stairs.rise"]
         res["walked_landing"] = sum(r["walked_landing"] for r in runs)
         res["climbed"] = sum(r["climbed"] for r in runs)
         res["fraction_climbed"] = res["climbed"] / n
