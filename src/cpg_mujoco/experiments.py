@@ -7,8 +7,7 @@ import numpy as np
 
 from . import stairs
 from .analysis import stability_activity
-from .environment import last_riser, single_step
-from .loop import trajectory
+from .environment import single_step
 from .scenario import Scenario
 from .simulation import Simulation
 
@@ -25,17 +24,12 @@ def climb_activity(traj: dict, sc: Scenario) -> dict | None:
     stairs); None off the stairs, with the controller off, or for a window under CLIMB_MIN s."""
     if sc["ground.terrain"] != "stairs" or not sc["stability.enabled"] or not len(traj["time"]):
         return None
-    x, t = traj["cog"][:, trajectory.column("cog", "x")], traj["time"]
-    first = sc["ground.stairs.start_x"]
-    top = last_riser(first, sc["ground.stairs.tread"], sc["ground.stairs.count"])
-    if not (x >= first).any():
+    window = stairs.climb_window(traj, sc)
+    if window is None or window[1] - window[0] < CLIMB_MIN:
         return None
-    t0 = t[np.argmax(x >= first)]
-    t1 = t[np.argmax(x >= top)] if (x >= top).any() else t[-1]
-    if t1 - t0 < CLIMB_MIN:
-        return None
-    act = stability_activity(traj, sc, skip=float(t0), until=float(t1))
-    act.update(start=float(t0), end=float(t1))
+    t0, t1 = window
+    act = stability_activity(traj, sc, skip=t0, until=t1)
+    act.update(start=t0, end=t1)
     return act
 
 

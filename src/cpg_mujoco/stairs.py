@@ -108,19 +108,33 @@ def metrics(traj: dict, body, scenario) -> dict | None:
 APPROACH_SKIP = 2.0  # s: the start's transient, left out of the approach's lean
 
 
+def climb_window(traj: dict, scenario) -> tuple[float, float] | None:
+    """The climb, in time: from the COG first over the first riser to the COG first over the last
+    one (or the run's end, a fall on the stairs); None if the COG never reaches the stair."""
+    x, t = traj["cog"][:, trajectory.column("cog", "x")], traj["time"]
+    _, start, _, tread, count, _ = stairs_args(scenario)
+    top = last_riser(start, tread, int(count))
+    if not len(t) or not (x >= start).any():
+        return None
+    t0 = t[np.argmax(x >= start)]
+    t1 = t[np.argmax(x >= top)] if (x >= top).any() else t[-1]
+    return float(t0), float(t1)
+
+
 def trunk_lean(traj: dict, body, scenario) -> dict:
     """The HAT's lean from vertical (th1 - 90 deg, forward positive; cpg_mujoco.body), degrees:
     its mean on the flat approach (after APPROACH_SKIP s, the COG before the first riser) and its
-    mean and largest over the climb (the COG from the first riser to the last); None where the
-    run has no such samples."""
+    mean and largest over the climb (climb_window, the end excluded); None where the run has no
+    such samples."""
     out = dict(approach_mean=None, climb_mean=None, climb_max=None)
     t = traj["time"]
     if not len(t):
         return out
-    _, start, _, tread, count, _ = stairs_args(scenario)
+    start = stairs_args(scenario)[1]
     x = traj["cog"][:, trajectory.column("cog", "x")]
     approach = (t >= APPROACH_SKIP) & (x < start)
-    climb = (x >= start) & (x < last_riser(start, tread, int(count)))
+    window = climb_window(traj, scenario)
+    climb = (t >= window[0]) & (t < window[1]) if window else np.zeros(len(t), bool)
     keep = approach | climb
     if not keep.any():
         return out
