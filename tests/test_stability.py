@@ -43,3 +43,47 @@ def test_braking_only_at_the_stance_ankle():
 def test_extrapolation():
     assert extrapolate(1.2, 1.1, 0.1, 0.2) == pytest.approx(1.4)
     assert extrapolate(1.2, 1.2, 0.1, 0.2) == pytest.approx(1.2)
+
+
+def _brake_block(gate):
+    """stability.brake of one simulation of flat_walk.toml with brake_gate `gate`, V = 0."""
+    from pathlib import Path
+
+    from cpg_mujoco import scenario, stability
+
+    root = Path(__file__).resolve().parents[1]
+    over = {"stability.V": [0.0] * 6}
+    if gate is not None:
+        over["stability.brake_gate"] = gate
+    sc = scenario.load(root / "scenarios" / "flat_walk.toml").with_overrides(over)
+    P = stability.PARAMS(*(np.asarray(v, float if k not in stability.PARAMS.INTS else np.int64)[None]
+                           for k, v in zip(stability.PARAMS._fields, stability.pack(sc, None))))
+    grf = np.zeros((1, 4, 2))
+    S = type("S", (), dict(tau_s=np.array([30.0]), adapt_dv=np.array([0.0]),
+                           torque=np.zeros((1, 4, 7)), grf=grf))
+    X = type("X", (), dict(brake=np.zeros(2), on=np.array([1, 1, 0]),
+                           cog_v=np.array([1.0, 0.0]), dq=np.zeros(7)))
+    return P, S, X, getattr(stability.brake, "py_func", stability.brake)
+
+
+def test_brake_gate_selects_the_feet_the_braking_torque_acts_on():
+    """Double support, both feet on the ground, x_cg' above V. "contact" (eq. 4 as printed, and
+    the default): both ankles. "heel": only the foot whose heel bears load (right heel loaded,
+    left on its toe). "braking": only the ankle moving into dorsiflexion (right), where the
+    plantarflexion torque does negative work; the left ankle plantarflexes (push-off)."""
+    from cpg_mujoco import stability
+
+    for gate, want in ((None, [30.0, 30.0]), ("contact", [30.0, 30.0]), ("heel", [30.0, 0.0]),
+                       ("braking", [30.0, 0.0])):
+        P, S, X, brake = _brake_block(gate)
+        S.grf[0, 0, 1], S.grf[0, 2, 1] = 300.0, 100.0  # right heel and toe loaded
+        S.grf[0, 3, 1] = 400.0  # left toe only
+        X.dq[stability.ANKLE_R], X.dq[stability.ANKLE_L] = 0.5, -2.0
+        brake(0, P, S, X)
+        assert list(X.brake) == want, gate
+        assert S.torque[0, stability.STABILITY, stability.ANKLE_R] == -want[0]
+    P, S, X, brake = _brake_block("heel")
+    X.on[:] = [0, 0, -1]  # flight: nothing, whatever the gate
+    S.grf[0, 0, 1] = 300.0
+    brake(0, P, S, X)
+    assert not X.brake.any()

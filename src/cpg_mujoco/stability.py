@@ -6,7 +6,9 @@
 
 The braking torque T_s is a plantarflexion torque at the ankle of each foot in ground contact
 (the "stance ankle"; in double support both): eq. 4 as printed gives both ankle muscles (i = 16, 18)
-the same term, and a braking torque at a swinging ankle would brake nothing. tau_s is kept in
+the same term, and a braking torque at a swinging ankle would brake nothing. On a foot whose
+heel is up the same torque pushes off; `brake_gate` may narrow the feet to those with a loaded
+heel ("heel") or an ankle moving into dorsiflexion ("braking"; docs/model.md). tau_s is kept in
 [0, tau_s_max]: it is a magnitude.
 
 v_p, the predicted mean COG velocity, is left open by the paper. Two named strategies
@@ -35,6 +37,7 @@ from .torques import STABILITY
 EXTRAPOLATE = 0
 FORWARD_MODEL = 1
 PREDICTIONS = {"extrapolate": EXTRAPOLATE, "forward_model": FORWARD_MODEL}
+GATES = ("contact", "heel", "braking")
 
 
 @njit(cache=True)
@@ -86,6 +89,10 @@ SCHEMA = {
         "horizon": _f(0.0, 5.0, "s"),
         "update_interval": _f(unit="s", hi=10.0, **POS),
         "window": _f(unit="s", hi=10.0, **POS),
+        # which feet in contact get T_s: "contact" (eq. 4 as printed: every foot on the ground),
+        # "heel" (only a foot whose heel is on the ground) or "braking" (only an ankle moving
+        # into dorsiflexion, where the plantarflexion torque does negative work); docs/model.md
+        "brake_gate": Spec("choice", choices=GATES, default="contact", optional=True),
     },
 }
 ANKLE_R, ANKLE_L = 5, 6  # joint (pair) order
@@ -102,7 +109,8 @@ class PARAMS(NamedTuple):
     window: np.ndarray  # int, physics steps of the "extrapolate" window
     prediction: np.ndarray  # int, EXTRAPOLATE / FORWARD_MODEL
     V: np.ndarray  # (6) m/s, set velocity of each global state
-    INTS = ("update", "window", "prediction")
+    gate: np.ndarray  # int, index into GATES
+    INTS = ("update", "window", "prediction", "gate")
 
 
 STATE = ("tau_s", "ring", "ring_info", "mean_prev", "v_p", "cog_sum")
@@ -115,7 +123,8 @@ def pack(sc, body) -> PARAMS:
     st, dt = sc["stability"], sc["simulation.timestep"]
     return PARAMS(float(st["enabled"]), st["tau_s_max"], st["k_p"], st["v_upper"], st["v_lower"],
                   st["horizon"], max(1, round(st["update_interval"] / dt)),
-                  max(1, round(st["window"] / dt)), PREDICTIONS[st["prediction"]], st["V"])
+                  max(1, round(st["window"] / dt)), PREDICTIONS[st["prediction"]], st["V"],
+                  GATES.index(st.get("brake_gate") or "contact"))
 
 
 def initial(sc) -> dict:
@@ -133,8 +142,15 @@ def brake(i, P, S, X):
     if P.enabled[i] > 0.0:
         # the environment adaptation's speed command dv (0 but on a stair's approach): the
         # controller regulates x_cg' - dv (adaptation.py, the approach regulation)
-        braking_torque(S.tau_s[i], X.on[2], X.cog_v[0] - S.adapt_dv[i], P.V[i], X.on[0],
-                       X.on[1], X.brake)
+        right_on, left_on = X.on[0], X.on[1]
+        if P.gate[i] == 1:  # the heel on the ground (S.grf rows: right heel 0, left heel 1)
+            right_on = 1 if S.grf[i, 0, 1] > 0.0 and right_on else 0
+            left_on = 1 if S.grf[i, 1, 1] > 0.0 and left_on else 0
+        elif P.gate[i] == 2:  # the ankle moving into dorsiflexion: the torque brakes it
+            right_on = 1 if X.dq[ANKLE_R] > 0.0 and right_on else 0
+            left_on = 1 if X.dq[ANKLE_L] > 0.0 and left_on else 0
+        braking_torque(S.tau_s[i], X.on[2], X.cog_v[0] - S.adapt_dv[i], P.V[i], right_on,
+                       left_on, X.brake)
     row = S.torque[i, STABILITY]
     for j in range(row.shape[0]):
         row[j] = 0.0
