@@ -541,6 +541,79 @@ def test_stair_speed_lowers_the_set_speed_on_the_stairs_with_the_mode_level():
     assert S0.adapt_dv[0] == 0.0
 
 
+TOP = 3.0 + 9 * 0.28  # the last riser of stairs.toml
+
+
+def _step_onto(P, S, X, leg, heel_x):
+    """Leg `leg` lifts off and is set down with its heel at heel_x (a 0.25 m foot, flat)."""
+    X.on[leg] = 0
+    _step(P, S, X)
+    X.heel_x[leg], X.toe_x[leg] = heel_x, heel_x + 0.25
+    X.on[leg] = 1
+    _step(P, S, X)
+
+
+def test_stair_mode_exit_steps_end_the_mode_at_a_step_onto_the_landing():
+    """mode_exit_steps = 2: the level stays up past the last riser, wherever the COG is, until
+    the second foot set down with its heel on the landing; then it falls (mode_tau_exit). A foot
+    set down again where it stood is no step. Default 0: mode_exit, the COG's place."""
+    drive = {"mode_flexor": {"trunk": 0.0, "hip": 0.0, "knee": 1.0, "ankle": 0.0}}
+    assert _block()[0].mode_exit_steps[0] == 0.0
+    P, S, X = _block(mode_lead=0.5, mode_exit=0.0, mode_tau=0.01, mode_tau_exit=0.01,
+                     mode_exit_steps=2, **drive)
+    X.heel_x[:], X.toe_x[:] = [TOP - 0.3, TOP - 0.6], [TOP - 0.05, TOP - 0.35]
+    X.cog_x[0] = TOP - 0.2
+    for _ in range(100):
+        _step(P, S, X)
+    assert S.adapt_mode[0] == pytest.approx(1.0, abs=1e-4)
+    X.cog_x[0] = TOP + 1.0  # far past mode_exit: the COG rule would end the mode here
+    _step_onto(P, S, X, 1, TOP + 0.05)  # the left heel on the landing: one step
+    assert S.adapt_top[0, 0] == 1.0
+    _step_onto(P, S, X, 1, TOP + 0.06)  # the same foot set down again: no step
+    for _ in range(50):
+        _step(P, S, X)
+    assert S.adapt_top[0, 0] == 1.0 and S.adapt_mode[0] > 0.99
+    _step_onto(P, S, X, 0, TOP + 0.4)  # the second step onto the landing: the mode falls
+    assert S.adapt_top[0, 0] == 2.0
+    for _ in range(100):
+        _step(P, S, X)
+    assert S.adapt_mode[0] < 1e-3
+
+
+def test_stair_mode_may_end_before_the_last_riser():
+    """A negative mode_exit: the level falls once the COG is within |mode_exit| of the last
+    riser, on the stairs' top treads (an exit anticipated as the top comes in view)."""
+    drive = {"mode_flexor": {"trunk": 0.0, "hip": 0.0, "knee": 1.0, "ankle": 0.0}}
+    P, S, X = _block(mode_lead=0.5, mode_exit=-0.5, mode_tau=0.01, **drive)
+    X.cog_x[0] = TOP - 0.6
+    for _ in range(100):
+        _step(P, S, X)
+    assert S.adapt_mode[0] == pytest.approx(1.0, abs=1e-4)
+    X.cog_x[0] = TOP - 0.4
+    for _ in range(100):
+        _step(P, S, X)
+    assert S.adapt_mode[0] < 1e-3
+
+
+def test_landing_speed_raises_the_set_speed_from_the_first_step_on_the_landing():
+    """On the stairs dv = -stair_slowdown * level; from the first foot set down on the landing
+    dv = landing_speed (the stability controller regulates x_cg' - dv); default 0: no effect."""
+    assert _block()[0].landing_speed[0] == 0.0
+    P, S, X = _block(stair_slowdown=0.1, landing_speed=0.3, mode_tau=0.01, mode_exit=2.0)
+    X.heel_x[:], X.toe_x[:] = [TOP - 0.3, TOP - 0.6], [TOP - 0.05, TOP - 0.35]
+    X.cog_x[0] = TOP - 0.2
+    for _ in range(100):
+        _step(P, S, X)
+    assert S.adapt_dv[0] == pytest.approx(-0.1 * S.adapt_mode[0]) and S.adapt_dv[0] < -0.09
+    _step_onto(P, S, X, 1, TOP + 0.05)
+    assert S.adapt_dv[0] == 0.3
+    P0, S0, X0 = _block(stair_slowdown=0.1, mode_tau=0.01, mode_exit=2.0)
+    X0.heel_x[:], X0.toe_x[:] = [TOP - 0.3, TOP - 0.6], [TOP - 0.05, TOP - 0.35]
+    X0.cog_x[0] = TOP + 0.1
+    _step_onto(P0, S0, X0, 0, TOP + 0.4)
+    assert S0.adapt_top[0, 0] == 1.0 and S0.adapt_dv[0] == pytest.approx(-0.1 * S0.adapt_mode[0])
+
+
 def test_stances_judge_where_the_foot_stands_at_mid_stance():
     """stairs.stances: the right foot stands (global state 1: right on, left off) once wholly on
     tread 2 and once bridging riser 3 (heel on tread 2, toe on tread 3); a 0.05 s touch is no
@@ -583,3 +656,26 @@ def test_placement_error_is_the_shorter_shift_onto_one_step():
     # tread 1, toe 0.17 onto tread 2 (back 0.17, forward 0.08); across the first riser (back
     # 0.2, forward 0.05); across the last (back 0.18, forward 0.07); on the landing
     assert err == pytest.approx([0.0, 0.06, 0.08, 0.05, 0.07, 0.0])
+
+
+def test_parts_summarise_flight_and_speed_on_the_approach_the_climb_and_the_landing():
+    """stairs.parts on a made-up walk of stairs.toml's stair (first riser 3 m, last 5.52 m, a 5 m
+    landing): the COG at 0.5 m/s from x = 0; on the landing every fifth sample in flight, none
+    before; a part under PART_MIN s is None."""
+    sc = scenario.load(STAIRS)
+    t = np.arange(0.0, 20.0, 0.01)
+    x = 0.5 * t
+    g = np.ones(len(t), dtype=int)
+    on_landing = np.flatnonzero(x >= TOP)
+    g[on_landing[::5]] = -1
+    traj = dict(time=t, cog=np.stack([x, np.full(len(t), 1.0)], 1),
+                cog_velocity=np.tile([0.5, 0.0], (len(t), 1)), global_state=g)
+    p = stairs.parts(traj, sc)
+    assert p["approach"]["seconds"] == pytest.approx(6.0 - stairs.APPROACH_SKIP, abs=0.02)
+    assert p["climb"]["seconds"] == pytest.approx((TOP - 3.0) / 0.5, abs=0.02)
+    assert p["landing"]["seconds"] == pytest.approx(20.0 - TOP / 0.5, abs=0.02)
+    assert p["approach"]["flight"] == 0.0 and p["climb"]["flight"] == 0.0
+    assert p["landing"]["flight"] == pytest.approx(0.2, abs=0.01)
+    assert p["landing"]["speed"] == pytest.approx(0.5)
+    short = {k: v[: int(12.0 / 0.01)] for k, v in traj.items()}  # ends 0.96 s past the last riser
+    assert stairs.parts(short, sc)["landing"] is None and stairs.parts(short, sc)["climb"]

@@ -54,6 +54,8 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   (the stair mode's level, below), so the stability controller regulates the slower speed of a
   climb (one tread per step: the tread times the step rate) where the approach's set speed would
   leave its brake off over the climb and eq. 5 would run tau_s down to 0 and hold it there.
+- the landing speed: from the first step set down on the landing (the foot's heel past the last
+  riser) dv = `landing_speed` (0: no effect), the set speed raised back toward the level gait's.
 - the stumbling corrective reaction: while a foot's toe is caught at a riser's nosing (its sole
   point within `trip_zone` before the riser's face and within `trip_zone` below its edge) and
   the other foot is on the ground, and for `trip_hold` s after:
@@ -152,6 +154,11 @@ SCHEMA = {
         # level (a climb's horizontal speed is the tread times the step rate, slower than the
         # level approach); to be identified (0: no effect)
         "stair_slowdown": _f(-1.0, 1.0, "m/s", default=0.0),
+        # the landing speed: from the first step set down on the landing the speed command is
+        # +landing_speed, the set speed raised back toward the level gait's (a brake that holds
+        # the climb's slower set speed on the level brakes a walker the level gait carries
+        # faster: eq. 5 runs tau_s to its ceiling); to be identified (0: no effect)
+        "landing_speed": _f(-1.0, 1.0, "m/s", default=0.0, optional=True),
         # the stumbling corrective reaction (Forssberg 1979; Eng, Winter & Patla 1994): drive to
         # the hip and knee flexors of a leg whose toe is caught at a riser's nosing, while the
         # other foot is on the ground and for trip_hold s after; to be identified (0: no effect)
@@ -165,11 +172,15 @@ SCHEMA = {
         # `mode_exit` m past the last; the mode's level follows with time constant mode_tau (and
         # mode_tau_exit where it falls)
         "mode_lead": _f(0.0, 3.0, "m", default=1.0),
-        "mode_exit": _f(0.0, 3.0, "m", default=0.5),
+        "mode_exit": _f(-3.0, 3.0, "m", default=0.5),
         "mode_tau": _f(unit="s", hi=5.0, default=0.3, **POS),
         # the time constant with which the level falls, leaving the stairs; absent: mode_tau (a
         # slow onset with a slow exit keeps the stair's gait on the level landing, a fall)
         "mode_tau_exit": _f(unit="s", hi=5.0, default=None, optional=True, **POS),
+        # the exit as a gait event rather than a place: with n >= 1 the level falls from the
+        # n-th step set down on the landing (the foot's heel past the last riser), at the same
+        # phase of the gait in every run, instead of from mode_exit (0: mode_exit, a COG place)
+        "mode_exit_steps": Spec("int", 0, 10, "steps", default=0, optional=True),
         "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
         "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
@@ -220,6 +231,7 @@ class PARAMS(NamedTuple):
     approach_lead: np.ndarray  # m
     approach_bias: np.ndarray  # m
     stair_slowdown: np.ndarray  # m/s
+    landing_speed: np.ndarray  # m/s
     trip_zone: np.ndarray  # m
     trip_hold: np.ndarray  # s
     trip_hip: np.ndarray  # drive
@@ -228,17 +240,18 @@ class PARAMS(NamedTuple):
     mode_exit: np.ndarray  # m
     mode_tau: np.ndarray  # s, the level rising
     mode_tau_exit: np.ndarray  # s, the level falling
+    mode_exit_steps: np.ndarray  # steps on the landing after which the level falls (0: mode_exit)
     mode_drive: np.ndarray  # (14) the stair mode's tonic drive of each neuron at level 1
 
 
-STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv")
+STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_top")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 6) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
 # error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
 # was last caught at a nosing (s; inf: never); adapt_step: the latest measured step length (m, 0
 # before the first); adapt_mode: the stair mode's level (0..1); adapt_dv: the speed command
 # (m/s) of the approach regulation or, on the stairs, the stair speed, read by the stability
-# controller
+# controller; adapt_top: (2) the steps set down on the landing so far and the leg of the latest
 
 
 def pack(sc, body) -> PARAMS:
@@ -253,10 +266,11 @@ def pack(sc, body) -> PARAMS:
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
                   a["support_hip"], a["support_knee"], a["approach_gain"], a["approach_max"],
-                  a["approach_lead"], a["approach_bias"], a["stair_slowdown"], a["trip_zone"],
+                  a["approach_lead"], a["approach_bias"], a["stair_slowdown"], a["landing_speed"],
+                  a["trip_zone"],
                   a["trip_hold"], a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
-                  mode_drive(a))
+                  float(a["mode_exit_steps"]), mode_drive(a))
 
 
 def mode_drive(a: dict) -> np.ndarray:
@@ -274,7 +288,7 @@ def initial(sc) -> dict:
     leg[:, 5] = math.inf  # no trip yet
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
-                adapt_dv=np.float64(0.0))
+                adapt_dv=np.float64(0.0), adapt_top=np.array([0.0, -1.0]))
 
 
 @njit(cache=True)
@@ -378,6 +392,10 @@ def drive(i, P, S, X, dt):
             step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
                 S.adapt_step[i] = step
+                top = S.adapt_top[i]
+                if X.heel_x[leg] > top_riser and top[1] != leg:  # a step onto the landing
+                    top[0] += 1.0  # (the legs alternate: a foot set down twice is one step)
+                    top[1] = leg
                 if (P.approach_gain[i] != 0.0 and X.cog_x[0] > P.start_x[i] - P.approach_lead[i]
                         and X.cog_x[0] < P.start_x[i]):
                     S.adapt_dv[i] = approach_command(mid, step, P.start_x[i], P.tread[i],
@@ -449,14 +467,19 @@ def drive(i, P, S, X, dt):
             if g[5] <= P.trip_hold[i]:  # caught, or within the hold after
                 d[HIP_FLEX[leg]] += P.trip_hip[i]
                 d[KNEE_FLEX[leg]] += P.trip_knee[i]
-    inside = (X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
-              and X.cog_x[0] < top_riser + P.mode_exit[i])
+    inside = X.cog_x[0] > P.start_x[i] - P.mode_lead[i]
+    if P.mode_exit_steps[i] > 0.0:
+        inside = inside and S.adapt_top[i, 0] < P.mode_exit_steps[i]
+    else:
+        inside = inside and X.cog_x[0] < top_riser + P.mode_exit[i]
     stair_mode(S.adapt_mode, i, P.mode_tau[i], P.mode_tau_exit[i], P.mode_drive[i], d,
                X.feedback, dt, inside)
     if X.cog_x[0] >= P.start_x[i]:  # on the stairs: the approach's command ends, the stair speed
         S.adapt_dv[i] = 0.0
         if P.stair_slowdown[i] != 0.0:
             S.adapt_dv[i] = -P.stair_slowdown[i] * S.adapt_mode[i]
+        if P.landing_speed[i] != 0.0 and S.adapt_top[i, 0] > 0.0:
+            S.adapt_dv[i] = P.landing_speed[i]
 
 
 @kernel
