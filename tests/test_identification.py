@@ -267,6 +267,8 @@ def test_stair_terms_reward_steps_climbed_and_penalise_bad_landings():
     plain = score(Objective(duration=5.0), on)
     assert score(obj, on) == pytest.approx(plain + 3.0 * on["steps_landed"] - on["bad_landings"])
     assert "steps_climbed" not in walk_terms(sim, 0, Objective(duration=5.0))
+    flown = walk_terms(sim, 0, Objective(duration=5.0, flight=1.0))["flight"]
+    assert 0.0 <= flown <= 1.0 and "flight" not in on
 
 
 def test_treads_stood_on_and_bridging_stances_are_scored():
@@ -282,6 +284,25 @@ def test_treads_stood_on_and_bridging_stances_are_scored():
     assert score(obj, dict(on, treads_stood=0, bridging=0)) == pytest.approx(plain)
     placed = Objective(duration=10.0, placement=20.0)
     assert score(placed, dict(on, placement_error=0.1)) == pytest.approx(plain - 2.0)
+
+
+def test_flight_charges_the_time_with_neither_foot_on_the_ground():
+    """objective.flight: - w * the fraction of the time after tau_s_skip in the global state
+    FLIGHT (eq. 3); a run recorded only before tau_s_skip counts 1; unweighted, not measured."""
+    from cpg_mujoco.objective import Objective, flight_fraction, score
+
+    t = np.arange(0.0, 10.0, 0.5)  # 20 samples, 14 of them at or after 3 s
+    g = np.ones(20, dtype=int)
+    g[[2, 10, 11, 19]] = -1  # one flight sample before 3 s, three after
+    traj = dict(time=t, global_state=g)
+    assert flight_fraction(traj, 3.0) == pytest.approx(3 / 14)
+    assert flight_fraction(traj, 20.0) == 1.0
+    on = dict(distance=3.0, duration=8.0, fell=True, diverged=False, speed=0.5, upright=0.1,
+              stride_cv=0.1, stance=0.6, strides=6, flight=0.1)
+    plain = score(Objective(duration=10.0), on)
+    assert score(Objective(duration=10.0, flight=25.0), on) == pytest.approx(plain - 2.5)
+    with pytest.raises(ValueError, match="objective.flight"):
+        Objective.from_table({"flight": -1.0})
 
 
 def test_climb_lean_charges_the_trunk_lean_over_the_climb_above_its_limit():

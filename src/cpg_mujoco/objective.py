@@ -78,6 +78,10 @@ with blocks that no longer do their job):
     - w_tau_s * (fraction of time tau_s sits at 0 or tau_s_max
                  + fraction of braking time the ankle's ceiling clips the brake), after
                  `tau_s_skip` s (eq. 5 must act; unmeasured: 2)
+    - w_flight * the fraction of the time after `tau_s_skip` s with neither foot on the ground
+                 (global state "flight" of eq. 3; a fall before then: 1): walking has no flight
+                 phase, and the stair climbers of stage P2 bound on the landing
+                 (docs/stairs.md, "The top of the stairs")
     - w_tau_s_idle * (1 if the brake is never on + 1 if eq. 5 never changes tau_s), after
                  `tau_s_skip` s: an adaptive controller that never brakes or never adapts is not
                  the paper's (its Fig. 4d shows tau_s changing; unmeasured: 2)
@@ -116,6 +120,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import gait_state
 from . import scorecard as scorecard_mod
 from . import stairs as stairs_mod
 from .analysis import energy_budget, gait_metrics, paper_angles, stability_activity
@@ -166,6 +171,7 @@ class Objective:
     treads: float = 0.0
     bridging: float = 0.0
     placement: float = 0.0  # per m
+    flight: float = 0.0  # per unit of the fraction of time in flight
 
     @classmethod
     def from_table(cls, table: dict) -> "Objective":
@@ -280,6 +286,8 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         terms["treads_stood"] = st["stances"]["treads_stood"] if st else 0
         terms["bridging"] = st["stances"]["across_edge"] if st else 0
         terms["placement_error"] = (st["stances"]["placement_error"] if st else None) or 0.0
+    if obj is not None and obj.flight > 0:
+        terms["flight"] = flight_fraction(traj, obj.tau_s_skip)
     if obj is not None and obj.effort > 0:
         terms["effort"] = scorecard_mod.effort(traj, obj.scorecard_skip)
     if obj is not None and obj.passive_effort > 0:
@@ -295,6 +303,15 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         terms["tau_s_idle"] = (float(act["brake_on_fraction"] == 0.0)
                                + float(act["changes_per_second"] == 0.0) if measured else None)
     return terms
+
+
+def flight_fraction(traj: dict, skip: float) -> float:
+    """The fraction of the recorded time after `skip` s in which neither foot is on the ground
+    (the global state FLIGHT of eq. 3); 1 where nothing is recorded after skip (a fall before)."""
+    after = traj["time"] >= skip
+    if not after.any():
+        return 1.0
+    return float(np.mean(traj["global_state"][after] == gait_state.FLIGHT))
 
 
 def score(obj: Objective, on: dict, off: dict | None = None) -> float:
@@ -324,6 +341,8 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     if obj.tau_s_idle > 0:
         c = on["tau_s_idle"]
         s -= obj.tau_s_idle * (2.0 if c is None else c)
+    if obj.flight > 0:
+        s -= obj.flight * on["flight"]
     if obj.steps > 0:
         s += obj.steps * on.get("steps_landed", 0)
     if obj.bad_landing > 0:
