@@ -418,6 +418,11 @@ def _starts(args) -> int:
                       f"{tl['median_climb_mean']:.1f} deg (median of the means; largest "
                       f"{tl['largest_climb_max']:.1f})"
                       + (f", approach {ap:.1f} deg" if ap is not None else ""))
+            shown = [(k, v) for k, v in r["parts"].items() if v["runs"]]
+            if shown:
+                print("  in flight (neither foot on the ground; median, largest): " + "; ".join(
+                    f"{k} {100 * v['median_flight']:.1f}%, {100 * v['largest_flight']:.1f}% at "
+                    f"{v['median_speed']:.2f} m/s ({v['runs']} runs)" for k, v in shown))
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0

@@ -50,7 +50,9 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     riser; the whole landing where it is shorter) before a fall, if any (walked_landing), and how
     many of those did it with no bad landing (climbed, cpg_mujoco.stairs), and how the stability
     controller acted over each climb (climb_activity; medians over the runs) and how far the trunk
-    leaned on it (stairs.trunk_lean: median of the runs' means, the largest of their maxima)."""
+    leaned on it (stairs.trunk_lean: median of the runs' means, the largest of their maxima),
+    and how each part of the walk went (stairs.parts: the time in flight and the COG speed on
+    the approach, the climb and the landing, medians over the runs with that part)."""
     sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     seeds = list(range(first_seed, first_seed + n))
     sim = Simulation([sc] * n, seeds=seeds)
@@ -74,7 +76,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                        stances=st["stances"] if st else None,
                        walked_landing=on_top, climbed=on_top and st["bad_landings"] == 0,
                        climb_stability=climb_activity(tr, sc),
-                       trunk_lean=st["trunk_lean"] if st else None)
+                       trunk_lean=st["trunk_lean"] if st else None,
+                       parts=st["parts"] if st else None)
         runs.append(run)
     walked = sum(r["walked_full_duration"] for r in runs)
     res = {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
@@ -106,6 +109,14 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
             "median_approach_mean": _median([lean["approach_mean"] for lean in leans]),
             "median_climb_mean": _median([lean["climb_mean"] for lean in leans]),
             "largest_climb_max": max((lean["climb_max"] for lean in leans), default=None)}
+        res["parts"] = {}
+        for part in ("approach", "climb", "landing"):
+            got = [r["parts"][part] for r in runs if r["parts"] and r["parts"][part]]
+            res["parts"][part] = {
+                "runs": len(got),
+                "median_flight": _median([g["flight"] for g in got]),
+                "largest_flight": max((g["flight"] for g in got), default=None),
+                "median_speed": _median([g["speed"] for g in got])}
     return res
 
 

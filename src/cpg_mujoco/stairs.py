@@ -33,6 +33,7 @@ import numpy as np
 
 from .analysis import contacts, paper_angles, strikes
 from .environment import landing_end, last_riser, stairs_args
+from .gait_state import FLIGHT
 from .scorecard import judge
 from .loop import trajectory
 
@@ -166,6 +167,37 @@ def metrics(traj: dict, body, scenario) -> dict | None:
     out["treads"] = count - 1
     out["stances"] = stances(traj, body, scenario)
     out["trunk_lean"] = trunk_lean(traj, body, scenario)
+    out["parts"] = parts(traj, scenario)
+    return out
+
+
+PART_MIN = 1.5  # s: a part of the walk shorter than this is not summarised
+
+
+def parts(traj: dict, scenario) -> dict:
+    """How the walker moves on each part of the walk: the flat approach (after APPROACH_SKIP s,
+    the COG before the first riser), the climb (climb_window) and the landing (the COG past the
+    last riser, to the landing's far end): its duration (s), the mean COG speed (m/s) and the
+    fraction of the time in flight (neither foot on the ground, the global state of eq. 3;
+    walking has none, a bound some). None for a part shorter than PART_MIN s."""
+    t = traj["time"]
+    out = dict(approach=None, climb=None, landing=None)
+    if not len(t):
+        return out
+    _, start, _, tread, count, landing = stairs_args(scenario)
+    top = last_riser(start, tread, int(count))
+    x = traj["cog"][:, trajectory.column("cog", "x")]
+    vx = traj["cog_velocity"][:, trajectory.column("cog_velocity", "x")]
+    window = climb_window(traj, scenario)
+    masks = dict(approach=(t >= APPROACH_SKIP) & (x < start),
+                 climb=(t >= window[0]) & (t < window[1]) if window else np.zeros(len(t), bool),
+                 landing=(x >= top) & (x < top + landing))
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    for name, m in masks.items():
+        seconds = float(m.sum() * dt)
+        if seconds >= PART_MIN:
+            out[name] = dict(seconds=seconds, speed=float(vx[m].mean()),
+                             flight=float(np.mean(traj["global_state"][m] == FLIGHT)))
     return out
 
 
