@@ -679,3 +679,7 @@ def test_parts_summarise_flight_and_speed_on_the_approach_the_climb_and_the_land
     assert p["landing"]["speed"] == pytest.approx(0.5)
     short = {k: v[: int(12.0 / 0.01)] for k, v in traj.items()}  # ends 0.96 s past the last riser
     assert stairs.parts(short, sc)["landing"] is None and stairs.parts(short, sc)["climb"]
+    section = dict(steps_climbed=10, reached_landing=True, landing_walked=5.0, landing_length=5.0,
+                   bad_landings=0, landings_on_stairs=10, parts=p)
+    line = stairs.format_report(section, None).splitlines()[-1]
+    assert line.startswith("  in flight") and "; landing 20.1% of 9.0 s at 0.50 m/s" in line

@@ -314,6 +314,11 @@ def format_report(section: dict | None, card: dict | None) -> str:
         lines.append("  trunk lean (HAT from vertical, forward +): "
                      + (f"approach {ap:.1f} deg, " if ap is not None else "")
                      + f"climb mean {lean['climb_mean']:.1f} deg, largest {lean['climb_max']:.1f}")
+    shown = [(k, v) for k, v in (section.get("parts") or {}).items() if v]
+    if shown:
+        lines.append("  in flight (neither foot on the ground): " + "; ".join(
+            f"{k} {100 * v['flight']:.1f}% of {v['seconds']:.1f} s at {v['speed']:.2f} m/s"
+            for k, v in shown))
     if card is not None:
         lines.append(f"stairs scorecard ({card['strides']} strides on treads): "
                      f"{card['passed']} pass, {card['failed']} fail, {card['unmeasured']} "
