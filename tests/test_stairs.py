@@ -340,7 +340,7 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
 
 def test_starts_walk_a_stair_scenario_on_another_rise(tmp_path):
     """`cpg-walk starts --rise`: the same scenario on its stair with that rise (the JSON says
-    which)."""
+    which); `--first-seed` starts another set of seeds."""
     import json
 
     from cpg_mujoco.cli import main
@@ -351,6 +351,11 @@ def test_starts_walk_a_stair_scenario_on_another_rise(tmp_path):
     r, = json.loads(out.read_text())
     assert r["rise"] == 0.05 and r["n"] == 1
     assert scenario.load(STAIRS)["ground.stairs.rise"] == 0.17
+    moved = tmp_path / "m.json"  # --first-seed: the seeds of another set of starts
+    assert main(["starts", str(STAIRS), "--first-seed", "7", "--n", "2", "--duration", "0.2",
+                 "--threads", "1", "--out", str(moved)]) == 0
+    m, = json.loads(moved.read_text())
+    assert [run["seed"] for run in m["runs"]] == [7, 8]
 
 
 def test_climb_activity_measures_the_controller_between_the_first_and_last_riser():

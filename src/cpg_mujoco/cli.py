@@ -387,7 +387,8 @@ def _starts(args) -> int:
         _memory(args, args.n, sc, None)
     res = []
     for sc in scenarios:
-        r = perturbed_starts(sc, n=args.n, sigma=args.sigma, duration=args.duration)
+        r = perturbed_starts(sc, n=args.n, sigma=args.sigma, duration=args.duration,
+                             first_seed=args.first_seed)
         res.append(r)
         on = f" on a rise of {args.rise:g} m" if args.rise is not None else ""
         print(f"{r['scenario']}{on}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
@@ -609,6 +610,8 @@ def main(argv=None) -> int:
     p2 = sub.add_parser("starts", help="perturbed-start statistics of scenarios")
     p2.add_argument("scenarios", nargs="+")
     p2.add_argument("--n", type=_number(int, 1, 10000), default=20, help="starts per scenario")
+    p2.add_argument("--first-seed", type=_number(int, 0, 2**31 - 10001), default=0,
+                    help="the seed of the first start (seeds first .. first + n - 1; default 0)")
     p2.add_argument("--sigma", type=_number(float, 0.0, 0.5), default=0.02, help="rad")
     p2.add_argument("--duration", type=pos)
     p2.add_argument("--rise", type=pos, help="stairs scenarios: walk them on their stair with "
