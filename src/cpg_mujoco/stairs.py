@@ -184,16 +184,9 @@ def parts(traj: dict, scenario) -> dict:
     out = dict(approach=None, climb=None, landing=None)
     if not len(t):
         return out
-    _, start, _, tread, count, landing = stairs_args(scenario)
-    top = last_riser(start, tread, int(count))
-    x = traj["cog"][:, trajectory.column("cog", "x")]
     vx = traj["cog_velocity"][:, trajectory.column("cog_velocity", "x")]
-    window = climb_window(traj, scenario)
-    masks = dict(approach=(t >= APPROACH_SKIP) & (x < start),
-                 climb=(t >= window[0]) & (t < window[1]) if window else np.zeros(len(t), bool),
-                 landing=(x >= top) & (x < top + landing))
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
-    for name, m in masks.items():
+    for name, m in _part_masks(traj, scenario).items():
         seconds = float(m.sum() * dt)
         if seconds >= PART_MIN:
             out[name] = dict(seconds=seconds, speed=float(vx[m].mean()),
@@ -217,20 +210,30 @@ def climb_window(traj: dict, scenario) -> tuple[float, float] | None:
     return float(t0), float(t1)
 
 
+def _part_masks(traj: dict, scenario) -> dict:
+    """Samples of each part of a stair walk (a non-empty trajectory): the flat approach (after
+    APPROACH_SKIP s, the COG before the first riser), the climb (climb_window) and the landing
+    (the COG past the last riser, before the landing's far end)."""
+    t = traj["time"]
+    x = traj["cog"][:, trajectory.column("cog", "x")]
+    _, start, _, tread, count, landing = stairs_args(scenario)
+    top = last_riser(start, tread, int(count))
+    window = climb_window(traj, scenario)
+    return dict(approach=(t >= APPROACH_SKIP) & (x < start),
+                climb=(t >= window[0]) & (t < window[1]) if window else np.zeros(len(t), bool),
+                landing=(x >= top) & (x < top + landing))
+
+
 def trunk_lean(traj: dict, body, scenario) -> dict:
     """The HAT's lean from vertical (th1 - 90 deg, forward positive; cpg_mujoco.body), degrees:
     its mean on the flat approach (after APPROACH_SKIP s, the COG before the first riser) and its
     mean and largest over the climb (climb_window, the end excluded); None where the run has no
     such samples."""
     out = dict(approach_mean=None, climb_mean=None, climb_max=None)
-    t = traj["time"]
-    if not len(t):
+    if not len(traj["time"]):
         return out
-    start = stairs_args(scenario)[1]
-    x = traj["cog"][:, trajectory.column("cog", "x")]
-    approach = (t >= APPROACH_SKIP) & (x < start)
-    window = climb_window(traj, scenario)
-    climb = (t >= window[0]) & (t < window[1]) if window else np.zeros(len(t), bool)
+    masks = _part_masks(traj, scenario)
+    approach, climb = masks["approach"], masks["climb"]
     keep = approach | climb
     if not keep.any():
         return out
