@@ -221,7 +221,7 @@ def _part_masks(traj: dict, scenario) -> dict:
     window = climb_window(traj, scenario)
     return dict(approach=(t >= APPROACH_SKIP) & (x < start),
                 climb=(t >= window[0]) & (t < window[1]) if window else np.zeros(len(t), bool),
-                landing=(x >= top) & (x < top + landing))
+                landing=(x >= top) & (x < landing_end(start, tread, count, landing)))
 
 
 def trunk_lean(traj: dict, body, scenario) -> dict:
