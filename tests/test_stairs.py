@@ -688,3 +688,118 @@ def test_parts_summarise_flight_and_speed_on_the_approach_the_climb_and_the_land
                    bad_landings=0, landings_on_stairs=10, parts=p)
     line = stairs.format_report(section, None).splitlines()[-1]
     assert line.startswith("  in flight") and "; landing 20.1% of 9.0 s at 0.50 m/s" in line
+
+
+def test_foot_placement_torque_is_the_jacobian_transpose_of_mujoco():
+    """adaptation.leg_joints puts the hips and knees where MuJoCo does, and hip_knee_torque is
+    J^T F of mj_jac at the foot's midpoint (the hip and knee columns), in random postures."""
+    import mujoco
+
+    from cpg_mujoco.body import absolute_angles, build_model
+
+    body = build_model(scenario.load(STAIRS))
+    m, d = body.model, mujoco.MjData(body.model)
+    geometry = adaptation.leg_geometry(body)
+    assert np.allclose(geometry, adaptation.leg_geometry(None))
+    rng = np.random.default_rng(7)
+    th, dth = np.empty(8), np.empty(8)
+    for _ in range(4):
+        d.qpos[:] = m.qpos0 + rng.normal(0.0, 0.4, m.nq)
+        d.qpos[1] = 1.0
+        mujoco.mj_forward(m, d)
+        absolute_angles(d.qpos, d.qvel, body.joint_qpos, body.joint_dof, body.foot_flat_angle,
+                        th, dth)
+        for leg, side in enumerate("rl"):
+            hx, hz, kx, kz = adaptation.leg_joints(d.qpos[0], d.qpos[1], th[1] - math.pi / 2,
+                                                   th[2 + leg] - math.pi / 2, geometry)
+            hip, knee = m.joint(f"hip_{side}"), m.joint(f"knee_{side}")
+            assert np.allclose([hx, hz], d.xanchor[hip.id][[0, 2]], atol=1e-12)
+            assert np.allclose([kx, kz], d.xanchor[knee.id][[0, 2]], atol=1e-12)
+            heel, toe = m.site(f"heel_{side}").id, m.site(f"toe_{side}").id
+            p = 0.5 * (d.site_xpos[heel] + d.site_xpos[toe])
+            f = rng.normal(0.0, 100.0, 2)
+            t_hip, t_knee = adaptation.hip_knee_torque(p[0], p[2], f[0], f[1], hx, hz, kx, kz)
+            jac = np.zeros((3, m.nv))
+            mujoco.mj_jac(m, d, jac, None, p, m.body(f"foot_{side}").id)
+            tau = jac.T @ np.array([f[0], 0.0, f[1]])
+            assert t_hip == pytest.approx(tau[hip.dofadr[0]], rel=1e-9)
+            assert t_knee == pytest.approx(tau[knee.dofadr[0]], rel=1e-9)
+
+
+def _place_block(**kw):
+    """The adaptation block with a hand-made body state for adaptation.place: pelvis COM at
+    (2.3, 0.95), upright, straight legs; left foot swinging (its velocity (1.0, 0.2) m/s), right
+    foot on the ground at 2.5 m."""
+    from collections import namedtuple
+
+    from cpg_mujoco.body import SA_VEL
+
+    P, S, X = _block(**kw)
+    S.torque = np.zeros((1, 5, 7))
+    X.th = np.full(8, math.pi / 2)
+    sens = np.zeros(64)
+    sadr = np.arange(30) * 2
+    for k in (1, 3):  # the left heel's and toe's framelinvel: x, y, z
+        sens[sadr[SA_VEL + k]], sens[sadr[SA_VEL + k] + 2] = 1.0, 0.2
+    io = namedtuple("Io", "qpos sens")(np.array([2.3, 0.95]), sens)
+    L = namedtuple("L", "sadr")(sadr)
+    return P, S, X, io, L
+
+
+def _place(P, S, X, io, L):
+    getattr(adaptation.place, "py_func", adaptation.place)(0, io, L, P, S, X)
+    return S.torque[0, adaptation.ADAPTATION]
+
+
+def test_foot_placement_lifts_over_the_edge_then_sets_the_foot_on_its_target():
+    K, B, lift, zone = 1000.0, 10.0, 200.0, 0.1
+    P, S, X, io, L = _place_block(foot_stiffness=K, foot_damping=B, foot_lift=lift,
+                                  foot_force_max=1e3, foot_zone=zone, foot_hip_balance=1.0,
+                                  lift_look=0.3, margin=0.05)
+    hip_knee = getattr(adaptation.hip_knee_torque, "py_func", adaptation.hip_knee_torque)
+    geometry = P.leg_geometry[0]
+    hx, hz, kx, kz = adaptation.leg_joints(2.3, 0.95, 0.0, 0.0, geometry)
+    _step(P, S, X)
+    X.on[1] = 0  # the left lifts off, aimed at tread 1 (its centre 3.14)
+    _step(P, S, X)
+    assert S.adapt_leg[0, 1, 4] == pytest.approx(3.14)
+    assert not _place(P, S, X, io, L).any()  # its toe 0.75 m before the riser: the swing's own
+    X.heel_x[1], X.toe_x[1], X.heel_z[1], X.toe_z[1] = 2.7, 2.95, 0.04, 0.06  # 5 cm before it
+    row = _place(P, S, X, io, L).copy()
+    fz = lift * (0.17 + 0.05 - 0.04) - B * 0.2  # lift only: not yet within the zone
+    want = hip_knee(2.825, 0.05, 0.0, fz, hx, hz, kx, kz)
+    assert row[2] == pytest.approx(want[0]) and row[4] == pytest.approx(want[1])
+    assert row[1] == pytest.approx(-want[0])  # the stance hip takes it off the pelvis
+    assert row[[0, 3, 5, 6]].tolist() == [0.0] * 4
+    X.heel_x[1], X.toe_x[1] = 2.93, 3.18  # within the zone, below the edge: never into the riser
+    row = _place(P, S, X, io, L)
+    fx = min(K * (3.14 - 3.055) - B * 1.0, 0.0)
+    assert fx == 0.0
+    assert row[2] == pytest.approx(hip_knee(3.055, 0.05, fx, fz, hx, hz, kx, kz)[0])
+    X.heel_x[1], X.toe_x[1], X.heel_z[1], X.toe_z[1] = 3.03, 3.28, 0.25, 0.25  # over tread 1
+    _place(P, S, X, io, L)
+    assert S.adapt_leg[0, 1, 6] == 1.0
+    X.heel_x[1], X.toe_x[1] = 2.98, 3.23  # retracting: still set down on its target
+    row = _place(P, S, X, io, L)
+    fx, fz = K * (3.14 - 3.105) - B * 1.0, K * (0.17 - 0.25) - B * 0.2
+    want = hip_knee(3.105, 0.25, fx, fz, hx, hz, kx, kz)
+    assert row[2] == pytest.approx(want[0]) and row[4] == pytest.approx(want[1])
+    X.on[1] = 1  # touch-down; the next lift-off clears the latch
+    _step(P, S, X)
+    X.on[1] = 0
+    _step(P, S, X)
+    assert S.adapt_leg[0, 1, 6] == 0.0
+
+
+def test_stance_support_torque_extends_the_knee_on_a_tread_and_nothing_is_on_by_default():
+    P, S, X, io, L = _place_block(support_knee_torque=300.0, support_hip_torque=100.0,
+                                  support_height=1.0)
+    X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = 3.02, 3.27, 0.17, 0.17  # on tread 1
+    row = _place(P, S, X, io, L)
+    short = 1.0 - (0.97 - 0.17)
+    assert row[3] == pytest.approx(-300.0 * short) and row[1] == pytest.approx(-100.0 * short)
+    P, S, X, io, L = _place_block()  # the keys' defaults: no torque
+    X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = 3.02, 3.27, 0.17, 0.17
+    X.on[1] = 0
+    _step(P, S, X)
+    assert not _place(P, S, X, io, L).any()

@@ -39,6 +39,15 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
       hip extensor += place_gain * P (ends the swing over the tread);
 - support: while a foot stands on a tread and the COG is less than `support_height` above it,
   by L: hip extensor += support_hip * L, knee extensor += support_knee * L.
+- foot placement with authority (kernel `place`, before torques.apply; every gain 0 by
+  default): a virtual spring-damper on the swing foot's midpoint m, its force F turned into hip
+  and knee torque J^T F added to the muscle torque, as eq. 4's braking torque is (virtual model
+  control, Pratt et al., Int. J. Robot. Res. 20:129-143, 2001): lift to edge + margin near the
+  riser (`foot_lift`), a catch from `foot_zone` before the target, and once the foot is over
+  the tread the spring `foot_stiffness` and damper `foot_damping` set it down on its target;
+  the stance hip takes the swing hip's torque off the pelvis (`foot_hip_balance`; SIMBICON,
+  Yin, Loken & van de Panne, ACM Trans. Graph. 26(3):105, 2007); a stance foot on a tread with
+  the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`).
 - the approach regulation (a speed command to the stability controller): at each step forward
   while the COG is within `approach_lead` m before the first riser, the footfall that will land
   on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
@@ -70,14 +79,15 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
 Zero effect where it sees no stairs: with `enabled = false` or flat terrain `drive` returns before
 it touches anything; with no stair in view its drive is exactly 0 and nothing is added.
 
-Its length (over 450 lines) is the design written out beside the code, the schema with the
-source of each key, and one kernel: the terms act on shared per-leg state within one step, so
+Its length (over 600 lines) is the design written out beside the code, the schema with the
+source of each key, and two kernels: the terms act on shared per-leg state within one step, so
 they stay in one place.
 
 As a block of the step loop (docs/controller_blocks.md): parameters [adaptation] (an optional
 table: files without it resolve as before; every gain defaults to 0, "to be identified"), state
-the drive and each leg's phase, `drive` its one kernel (after feedback.sense, adding to
-X.feedback, the neurons' input S_i of eq. 2).
+the drive and each leg's phase, kernels `place` (after stability.brake: the ADAPTATION row of
+S.torque) and `drive` (after feedback.sense, adding to X.feedback, the neurons' input S_i of
+eq. 2).
 """
 
 from __future__ import annotations
@@ -89,9 +99,11 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
+from .body import SA_VEL
 from .environment import landing_length, last_riser
 from .schema import JOINT_TYPE_OF, JOINT_TYPES, POS, OptionalTable, Spec, filled
 from .schema import number as _f
+from .torques import ADAPTATION
 
 NAME = "adaptation"
 
@@ -181,6 +193,29 @@ SCHEMA = {
         # n-th step set down on the landing (the foot's heel past the last riser), at the same
         # phase of the gait in every run, instead of from mode_exit (0: mode_exit, a COG place)
         "mode_exit_steps": Spec("int", 0, 10, "steps", default=0, optional=True),
+        # foot placement with authority: a virtual spring-damper on the swing foot, pulling it
+        # over the riser's edge and onto the tread it aims at, as joint torques J^T F at its hip
+        # and knee (virtual model control, Pratt et al., Int. J. Robot. Res. 20:129-143, 2001),
+        # added to the muscle torque as eq. 4's braking torque is; to be identified (0: no effect)
+        "foot_stiffness": _f(0.0, 1e5, "N/m", default=0.0, optional=True),
+        "foot_damping": _f(0.0, 1e4, "N s/m", default=0.0, optional=True),
+        # the lift's own stiffness (to the edge + margin while the toe is within lift_look of
+        # the riser): a spring stiff enough to place the foot to a centimetre would throw it up
+        "foot_lift": _f(0.0, 1e5, "N/m", default=0.0, optional=True),
+        "foot_force_max": _f(0.0, 2e3, "N", default=500.0, optional=True),
+        # how far before the tread's target the horizontal spring takes over the swing (before
+        # it the swing is the rhythm generator's; the spring only catches the foot over the tread)
+        "foot_zone": _f(0.0, 1.0, "m", default=0.1, optional=True),
+        # the share of the swing hip's placement torque the stance hip takes with the opposite
+        # sign, so that the pelvis feels none of it (SIMBICON's stance hip, Yin, Loken & van de
+        # Panne, ACM Trans. Graph. 26(3):105, 2007: the stance hip balances the swing hip's
+        # torque on the trunk); 0: the pelvis takes the reaction
+        "foot_hip_balance": _f(0.0, 1.0, "", default=1.0, optional=True),
+        # the stance leg's support on a tread, in N m per m of COG height short of
+        # support_height above the foot (the knee extensor moment of stair ascent, about 1 N m/kg
+        # at a 17-18 cm rise: Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
+        "support_knee_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
+        "support_hip_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
         "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
         "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
@@ -242,16 +277,27 @@ class PARAMS(NamedTuple):
     mode_tau_exit: np.ndarray  # s, the level falling
     mode_exit_steps: np.ndarray  # steps on the landing after which the level falls (0: mode_exit)
     mode_drive: np.ndarray  # (14) the stair mode's tonic drive of each neuron at level 1
+    foot_stiffness: np.ndarray  # N/m
+    foot_damping: np.ndarray  # N s/m
+    foot_lift: np.ndarray  # N/m
+    foot_force_max: np.ndarray  # N, per axis
+    foot_zone: np.ndarray  # m
+    foot_hip_balance: np.ndarray  # share of the swing hip's torque the stance hip takes
+    support_knee_torque: np.ndarray  # N m/m
+    support_hip_torque: np.ndarray  # N m/m
+    leg_geometry: np.ndarray  # (3, 2) x, z of the hip in the pelvis frame, the knee in the
+    # thigh's, the ankle in the shank's (the model's body positions; both legs alike)
 
 
 STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_top")
-# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 6) per leg: was on
+# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 7) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
 # error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
-# was last caught at a nosing (s; inf: never); adapt_step: the latest measured step length (m, 0
-# before the first); adapt_mode: the stair mode's level (0..1); adapt_dv: the speed command
-# (m/s) of the approach regulation or, on the stairs, the stair speed, read by the stability
-# controller; adapt_top: (2) the steps set down on the landing so far and the leg of the latest
+# was last caught at a nosing (s; inf: never), the swing foot over its target tread (0/1,
+# `place`); adapt_step: the latest measured step length (m, 0 before the first); adapt_mode:
+# the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
+# or, on the stairs, the stair speed, read by the stability controller; adapt_top: (2) the
+# steps set down on the landing so far and the leg of the latest
 
 
 def pack(sc, body) -> PARAMS:
@@ -270,7 +316,24 @@ def pack(sc, body) -> PARAMS:
                   a["trip_zone"],
                   a["trip_hold"], a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
-                  float(a["mode_exit_steps"]), mode_drive(a))
+                  float(a["mode_exit_steps"]), mode_drive(a),
+                  a["foot_stiffness"], a["foot_damping"], a["foot_lift"], a["foot_force_max"],
+                  a["foot_zone"], a["foot_hip_balance"],
+                  a["support_knee_torque"], a["support_hip_torque"], leg_geometry(body))
+
+
+def leg_geometry(body) -> np.ndarray:
+    """x, z of the right hip in the pelvis frame, knee in the thigh's, ankle in the shank's
+    (body None: those of the default model, models/biped_planar.xml)."""
+    if body is None:
+        import mujoco
+
+        from .resources import MODELS
+        m = mujoco.MjModel.from_xml_path(str(MODELS / "biped_planar.xml"))
+    else:
+        m = body.model
+    return np.array([m.body_pos[m.body(name).id][[0, 2]]
+                     for name in ("thigh_r", "shank_r", "foot_r")])
 
 
 def mode_drive(a: dict) -> np.ndarray:
@@ -283,7 +346,7 @@ def mode_drive(a: dict) -> np.ndarray:
 
 
 def initial(sc) -> dict:
-    leg = np.zeros((2, 6))
+    leg = np.zeros((2, 7))
     leg[:, 4] = math.inf  # no target before the first lift-off
     leg[:, 5] = math.inf  # no trip yet
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
@@ -408,6 +471,7 @@ def drive(i, P, S, X, dt):
             g[2] = 1.0 if ahead < P.trigger_time[i] * max(X.cog_v[0], V_MIN) else 0.0
             g[3] = 0.0
             g[4] = math.inf
+            g[6] = 0.0
             if S.adapt_step[i] > 0.0:
                 nominal = mid_other + S.adapt_step[i]
                 foot = X.toe_x[leg] - X.heel_x[leg]
@@ -493,3 +557,111 @@ def stair_mode(level, i, tau, tau_exit, mode_drive, d, feedback, dt, inside):
     for k in range(d.shape[0]):
         d[k] += level[i] * mode_drive[k]
         feedback[k] += d[k]
+
+
+@njit(cache=True)
+def _turn(phi, x, z):
+    """(x, z) of a body-frame vector in the world, the body pitched by phi about +y (forward)."""
+    c, s = math.cos(phi), math.sin(phi)
+    return x * c + z * s, -x * s + z * c
+
+
+@njit(cache=True)
+def leg_joints(root_x, root_z, phi_pelvis, phi_thigh, geometry):
+    """World x, z of a leg's hip and knee from the pelvis COM, the segments' pitch (phi = th -
+    pi/2 of docs/model.md) and leg_geometry."""
+    hx, hz = _turn(phi_pelvis, geometry[0, 0], geometry[0, 1])
+    hip_x, hip_z = root_x + hx, root_z + hz
+    kx, kz = _turn(phi_thigh, geometry[1, 0], geometry[1, 1])
+    return hip_x, hip_z, hip_x + kx, hip_z + kz
+
+
+@njit(cache=True)
+def hip_knee_torque(px, pz, fx, fz, hip_x, hip_z, knee_x, knee_z):
+    """J^T F: the hip and knee torques (anatomical signs, flexion positive) that a force (fx, fz)
+    at the point (px, pz) of the leg below the knee is worth. The hip turns about -y, the knee
+    about +y (models/biped_planar.xml): torque = axis . (r x F), r from the joint to the point."""
+    m_hip = (pz - hip_z) * fx - (px - hip_x) * fz  # (r x F)_y
+    m_knee = (pz - knee_z) * fx - (px - knee_x) * fz
+    return -m_hip, m_knee
+
+
+@kernel
+def place(i, io, L, P, S, X):
+    """Foot placement with authority (simulation i), into the ADAPTATION row of S.torque before
+    torques.apply adds it to the muscle torque (after stability.brake; it reads the leg state that
+    `drive` set up to the previous step).
+
+    Swing leg aimed at a tread (stairs in view): with e the edge of the riser below that tread,
+    low the lower of heel and toe, m and v the foot midpoint and its velocity:
+      before the foot is over the tread (heel past the riser, low above e):
+          F_z = max(0, foot_lift (e + margin - low) - B v_z) while the toe is within lift_look
+          of the riser, else 0,
+          F_x = K (target - m_x) - B v_x once m_x is within foot_zone of the target (and at most
+          0 while low is below e: never into the riser), else 0 (the swing is the rhythm
+          generator's);
+      from then on to touch-down (latched: a retracting swing does not undo it):
+          F_x = K (target - m_x) - B v_x,  F_z = K (e - low) - B v_z;
+    each clipped to +-foot_force_max, into hip and knee torque J^T F (hip_knee_torque); the
+    other hip, on the ground, takes foot_hip_balance times the swing hip's torque with the
+    opposite sign (the pelvis then feels none of it: SIMBICON's stance hip, Yin et al. 2007).
+    Stance leg on a tread, the COG L short of support_height above its foot:
+      knee torque -= support_knee_torque L, hip torque -= support_hip_torque L (extension)."""
+    row = S.torque[i, ADAPTATION]
+    for j in range(row.shape[0]):
+        row[j] = 0.0
+    if P.enabled[i] <= 0.0 or P.stairs[i] <= 0.0:
+        return
+    K, B, fmax = P.foot_stiffness[i], P.foot_damping[i], P.foot_force_max[i]
+    lift = P.foot_lift[i]
+    ks, hs = P.support_knee_torque[i], P.support_hip_torque[i]
+    if K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0:
+        return
+    start, tread, rise, count = P.start_x[i], P.tread[i], P.rise[i], P.count[i]
+    top_riser = last_riser(start, tread, count)
+    legs = S.adapt_leg[i]
+    for leg in range(2):
+        g = legs[leg]
+        mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
+        low = min(X.heel_z[leg], X.toe_z[leg])
+        if X.on[leg] != 0:
+            if (ks != 0.0 or hs != 0.0) and mid > start and mid < top_riser + tread:
+                short = P.support_height[i] - (X.cog_z[0] - low)
+                if short > 0.0:
+                    row[3 + leg] -= ks * short
+                    row[1 + leg] -= hs * short
+            continue
+        target = g[4]
+        if g[2] == 0.0 or target == math.inf or target < start:
+            continue
+        riser = start + min(math.floor((target - start) / tread), count - 1.0) * tread
+        edge = (math.floor((riser - start) / tread + 0.5) + 1.0) * rise
+        a = L.sadr[SA_VEL + leg]  # heel velocity; the toe's at SA_VEL + 2 + leg
+        b = L.sadr[SA_VEL + 2 + leg]
+        vx = 0.5 * (io.sens[a] + io.sens[b])
+        vz = 0.5 * (io.sens[a + 2] + io.sens[b + 2])
+        if X.heel_x[leg] >= riser and low >= edge:  # over the tread: held there from now on
+            g[6] = 1.0
+        if g[6] != 0.0:  # set it down on the target
+            fx = K * (target - mid) - B * vx
+            fz = K * (edge - low) - B * vz
+        else:  # lift it over the edge; catch it once within foot_zone, never into the riser
+            fz = 0.0
+            if riser - X.toe_x[leg] < P.lift_look[i]:
+                fz = max(0.0, lift * (edge + P.margin[i] - low) - B * vz)
+            fx = 0.0
+            if mid > target - P.foot_zone[i]:
+                fx = K * (target - mid) - B * vx
+                if low < edge:
+                    fx = min(fx, 0.0)
+        fx = min(max(fx, -fmax), fmax)
+        fz = min(max(fz, -fmax), fmax)
+        hip_x, hip_z, knee_x, knee_z = leg_joints(
+            io.qpos[0], io.qpos[1], X.th[1] - 0.5 * math.pi, X.th[2 + leg] - 0.5 * math.pi,
+            P.leg_geometry[i])
+        pz = 0.5 * (X.heel_z[leg] + X.toe_z[leg])
+        t_hip, t_knee = hip_knee_torque(mid, pz, fx, fz, hip_x, hip_z, knee_x, knee_z)
+        row[1 + leg] += t_hip
+        row[3 + leg] += t_knee
+        if X.on[1 - leg] != 0:  # the stance hip takes the swing hip's torque off the pelvis
+            row[2 - leg] -= P.foot_hip_balance[i] * t_hip

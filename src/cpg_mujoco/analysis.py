@@ -94,15 +94,24 @@ def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
     return out
 
 
+def muscle_command(traj: dict) -> np.ndarray:
+    """The torque the muscles are asked for, before their saturation (N m, per sample and joint):
+    active + braking (eq. 4) + the environment adaptation's foot placement (where recorded)."""
+    out = traj["torque_active"] + traj["torque_stability"]
+    if "torque_adaptation" in traj:
+        out = out + traj["torque_adaptation"]
+    return out
+
+
 def torque_budget(traj: dict, skip: float = 5.0) -> dict:
-    """Per joint, after `skip` seconds: the largest muscle torque (active + braking) and passive
+    """Per joint, after `skip` seconds: the largest muscle torque (muscle_command) and passive
     joint-range torque (N m), their mean magnitudes, and the passive share of the mean total
     magnitude. A share far from 0 says the gait leans on the joints' range limits (the ankle's
     dorsiflexion stop, the hip's extension stop) where a human uses muscle."""
     steady = traj["time"] >= skip
     if steady.sum() < 2:
         return {}
-    muscle = (traj["torque_active"] + traj["torque_stability"])[steady]
+    muscle = muscle_command(traj)[steady]
     passive = traj["torque_passive"][steady]
     out = {}
     for joint in trajectory.BY_NAME["torque_passive"].columns[0]:

@@ -424,6 +424,11 @@ def _starts(args) -> int:
                 print("  in flight (neither foot on the ground; median, largest): " + "; ".join(
                     f"{k} {100 * v['median_flight']:.1f}%, {100 * v['largest_flight']:.1f}% at "
                     f"{v['median_speed']:.2f} m/s ({v['runs']} runs)" for k, v in shown))
+                placed = [(k, v["median_placement_share"]) for k, v in shown
+                          if v.get("median_placement_share")]
+                if placed:
+                    print("  foot placement torque against the muscles' (hips, knees; median): "
+                          + "; ".join(f"{k} {100 * v:.0f}%" for k, v in placed))
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0

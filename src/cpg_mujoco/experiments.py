@@ -116,7 +116,9 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                 "runs": len(got),
                 "median_flight": _median([g["flight"] for g in got]),
                 "largest_flight": max((g["flight"] for g in got), default=None),
-                "median_speed": _median([g["speed"] for g in got])}
+                "median_speed": _median([g["speed"] for g in got]),
+                "median_placement_share": _median([g["placement_share"] for g in got
+                                                   if g.get("placement_share") is not None])}
     return res
 
 

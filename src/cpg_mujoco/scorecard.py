@@ -41,7 +41,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .analysis import contacts, strikes, walked_window
+from .analysis import contacts, muscle_command, strikes, walked_window
 from .body import Body
 from .environment import stairs_args, surface_height
 from .loop import trajectory as trajectory_record
@@ -169,7 +169,7 @@ def measure(traj: dict, body: Body, scenario, skip: float = 5.0) -> dict:
     fz = traj["ground_force"][:, :, 1].sum(axis=1) / body_weight(body)
     out["peak_vertical_force"] = float(lowpass(fz, fs)[steady].max())
     limit = per_joint(scenario["torques.limit"])
-    muscle = (traj["torque_active"] + traj["torque_stability"])[steady]
+    muscle = muscle_command(traj)[steady]
     at_ceiling = (np.abs(muscle) >= limit * (1 - 1e-9)).mean(axis=0)
     out["torque_at_ceiling"] = float(at_ceiling.max())
     out["torque_at_ceiling_per_joint"] = [float(v) for v in at_ceiling]
@@ -237,10 +237,11 @@ def _squared_per_metre(traj: dict, tau_of, skip: float) -> float | None:
 
 
 def effort(traj: dict, skip: float = 5.0) -> float | None:
-    """Sum of squared muscle torques (active + braking) integrated over time per metre walked,
+    """Sum of squared muscle torques (analysis.muscle_command: active + braking + foot
+    placement) integrated over time per metre walked,
     (N m)^2 s / m, after `skip` seconds: the effort measure of neuromechanical gait optimisations
     (e.g. Ackermann & van den Bogert 2010 use squared activations; torques here)."""
-    return _squared_per_metre(traj, lambda tr: tr["torque_active"] + tr["torque_stability"], skip)
+    return _squared_per_metre(traj, muscle_command, skip)
 
 
 def passive_effort(traj: dict, skip: float = 5.0) -> float | None:

@@ -179,19 +179,32 @@ def parts(traj: dict, scenario) -> dict:
     the COG before the first riser), the climb (climb_window) and the landing (the COG past the
     last riser, to the landing's far end): its duration (s), the mean COG speed (m/s) and the
     fraction of the time in flight (neither foot on the ground, the global state of eq. 3;
-    walking has none, a bound some). None for a part shorter than PART_MIN s."""
+    walking has none, a bound some), and the environment adaptation's foot placement torque at
+    the hips and knees against the muscles' active torque there (`placement_share`: mean |torque|
+    of the one over the other; 0 without the placement, None without the record). None for a
+    part shorter than PART_MIN s."""
     t = traj["time"]
     out = dict(approach=None, climb=None, landing=None)
     if not len(t):
         return out
     vx = traj["cog_velocity"][:, trajectory.column("cog_velocity", "x")]
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    legs = [trajectory.column("torque_active", j) for j in LEG_JOINTS]
     for name, m in _part_masks(traj, scenario).items():
         seconds = float(m.sum() * dt)
         if seconds >= PART_MIN:
+            share = None
+            if "torque_adaptation" in traj:
+                active = np.abs(traj["torque_active"][m][:, legs]).mean()
+                placed = np.abs(traj["torque_adaptation"][m][:, legs]).mean()
+                share = float(placed / active) if active > 0 else None
             out[name] = dict(seconds=seconds, speed=float(vx[m].mean()),
-                             flight=float(np.mean(traj["global_state"][m] == FLIGHT)))
+                             flight=float(np.mean(traj["global_state"][m] == FLIGHT)),
+                             placement_share=share)
     return out
+
+
+LEG_JOINTS = ("hip_r", "hip_l", "knee_r", "knee_l")
 
 
 APPROACH_SKIP = 2.0  # s: the start's transient, left out of the approach's lean
@@ -322,6 +335,10 @@ def format_report(section: dict | None, card: dict | None) -> str:
         lines.append("  in flight (neither foot on the ground): " + "; ".join(
             f"{k} {100 * v['flight']:.1f}% of {v['seconds']:.1f} s at {v['speed']:.2f} m/s"
             for k, v in shown))
+        placed = [(k, v["placement_share"]) for k, v in shown if v.get("placement_share")]
+        if placed:
+            lines.append("  foot placement torque (hips, knees; mean |torque| against the "
+                         "muscles' active): " + "; ".join(f"{k} {100 * v:.0f}%" for k, v in placed))
     if card is not None:
         lines.append(f"stairs scorecard ({card['strides']} strides on treads): "
                      f"{card['passed']} pass, {card['failed']} fail, {card['unmeasured']} "

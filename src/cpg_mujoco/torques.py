@@ -6,8 +6,9 @@ dorsiflexion), which is also the sign of MuJoCo's joint coordinates in models/bi
 Joint damping is MuJoCo's own dof damping (integrated implicitly), set from the scenario.
 
 As a block of the step loop (docs/controller_blocks.md): parameters [torques] and [passive]; state
-the latest torques, rows ACTIVE, PASSIVE, STABILITY (written by the stability controller) and
-APPLIED, and the residual torque a dm_control action adds; `command` and then `apply` are its step.
+the latest torques, rows ACTIVE, PASSIVE, STABILITY (written by the stability controller),
+APPLIED and ADAPTATION (written by the environment adaptation controller's foot placement), and
+the residual torque a dm_control action adds; `command` and then `apply` are its step.
 With model.variant = "taga1991" both run Taga's 1991 torques (cpg_mujoco.torques_taga1991).
 """
 
@@ -63,7 +64,7 @@ SCHEMA = {
         "knee_stop_timeconst": _f(unit="s", hi=1.0, **POS),
     },
 }
-ACTIVE, PASSIVE, STABILITY, APPLIED = range(4)  # rows of state.torque
+ACTIVE, PASSIVE, STABILITY, APPLIED, ADAPTATION = range(5)  # rows of state.torque
 
 
 class PARAMS(NamedTuple):
@@ -79,7 +80,7 @@ class PARAMS(NamedTuple):
     b1: np.ndarray  # N m s/rad^2, Taga's hip viscosity
 
 
-STATE = ("torque", "extra_torque")  # (4, 7) latest torques (rows above); (7) residual torque
+STATE = ("torque", "extra_torque")  # (5, 7) latest torques (rows above); (7) residual torque
 
 
 def pack(sc, body) -> PARAMS:
@@ -96,7 +97,7 @@ def pack(sc, body) -> PARAMS:
 
 
 def initial(sc) -> dict:
-    return dict(torque=np.zeros((4, 7)), extra_torque=np.zeros(7))
+    return dict(torque=np.zeros((5, 7)), extra_torque=np.zeros(7))
 
 
 @kernel
@@ -120,14 +121,14 @@ def command(i, io, L, P, S, X):
 
 @kernel
 def apply(i, io, P, S):
-    """The joint torques into ctrl. Muscles saturate: active + stability + residual torque within
-    +-limit; the passive (tissue) torque adds outside the muscles' limit."""
+    """The joint torques into ctrl. Muscles saturate: active + stability + adaptation + residual
+    torque within +-limit; the passive (tissue) torque adds outside the muscles' limit."""
     if P.taga1991[i] > 0.0:  # applied in command (it needs the contact and the shank rows)
         return
     torque, ctrl = S.torque, io.ctrl
     for j in range(7):
         lim = P.limit[i, j]
-        muscle = min(max(torque[i, ACTIVE, j] + torque[i, STABILITY, j] + S.extra_torque[i, j],
-                         -lim), lim)
+        muscle = min(max(torque[i, ACTIVE, j] + torque[i, STABILITY, j] + S.extra_torque[i, j]
+                         + torque[i, ADAPTATION, j], -lim), lim)
         ctrl[j] = muscle + torque[i, PASSIVE, j]
         torque[i, APPLIED, j] = ctrl[j]

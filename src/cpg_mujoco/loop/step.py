@@ -7,6 +7,7 @@ Each physics step of each simulation:
     gait.sense                    foot contact and the global state (eq. 3)
     torques.command               active (pair outputs x gains) + passive limit torques
     stability.brake               braking torque (eq. 4)
+    adaptation.place              the environment adaptation's foot placement torque
     torques.apply                 muscle saturation, ctrl
     feedback.sense                S1..S14
     adaptation.drive              the environment adaptation's drive, added to S1..S14
@@ -43,6 +44,7 @@ def control(i, io, L, P, S, X, dt):
     gait_state.sense(i, P.gait, S, X)
     torques.command(i, io, L, P.torques, S, X)
     stability.brake(i, P.stability, S, X)
+    adaptation.place(i, io, L, P.adaptation, S, X)
     torques.apply(i, io, P.torques, S)
     feedback.sense(i, P.feedback, S, X)
     adaptation.drive(i, P.adaptation, S, X, dt)

@@ -44,6 +44,8 @@ FIELDS = (
     Field("torque_passive", "N m", (JOINTS,), "joint-range limit torque"),
     Field("torque_stability", "N m", (JOINTS,), "braking torque of eq. 4 (at the ankles)"),
     Field("torque_applied", "N m", (JOINTS,), "what the joints got (muscles saturated + passive)"),
+    Field("torque_adaptation", "N m", (JOINTS,),
+          "the environment adaptation's foot placement torque (in the muscles' command)"),
     Field("cog", "m", (("x", "z"),), "whole-body centre of gravity"),
     Field("cog_velocity", "m/s", (("x", "z"),), "its velocity"),
     Field("tau_s", "N m", (), "braking magnitude tau_s (eq. 5)"),
@@ -89,7 +91,7 @@ class Recording(NamedTuple):
     u: np.ndarray
     v: np.ndarray
     gstate: np.ndarray
-    torque: np.ndarray  # (N, T, 4, 7): rows torques.ACTIVE, PASSIVE, STABILITY, APPLIED
+    torque: np.ndarray  # (N, T, 5, 7): rows torques.ACTIVE, PASSIVE, STABILITY, APPLIED, ADAPTATION
     cog: np.ndarray  # (N, T, 4): x, z, x', z'
     tau_s: np.ndarray
     v_p: np.ndarray
@@ -100,7 +102,7 @@ class Recording(NamedTuple):
                  start: int = 0) -> "Recording":
         z = lambda *s: np.zeros((n, samples) + s)  # noqa: E731
         return cls(every, start, np.zeros(n, np.int64), z(nq), z(nv), z(14), z(14),
-                   np.zeros((n, samples), np.int64), z(4, 7), z(4), z(), z(), z(4, 2))
+                   np.zeros((n, samples), np.int64), z(5, 7), z(4), z(), z(), z(4, 2))
 
     def buffers(self) -> tuple:
         """The (N, T, ...) sample buffers."""
@@ -125,7 +127,8 @@ class Recording(NamedTuple):
             time=t, qpos=self.qpos[i, :k], qvel=self.qvel[i, :k], u=self.u[i, :k],
             v=self.v[i, :k], y=np.maximum(self.u[i, :k], 0.0), global_state=self.gstate[i, :k],
             torque_active=T[:, 0], torque_passive=T[:, 1], torque_stability=T[:, 2],
-            torque_applied=T[:, 3], cog=self.cog[i, :k, :2], cog_velocity=self.cog[i, :k, 2:],
+            torque_applied=T[:, 3], torque_adaptation=T[:, 4], cog=self.cog[i, :k, :2],
+            cog_velocity=self.cog[i, :k, 2:],
             tau_s=self.tau_s[i, :k], v_p=self.v_p[i, :k], ground_force=self.grf[i, :k])
 
 
