@@ -72,7 +72,7 @@ CASES = [  # (case, argv, message regex); every case exits 2
      r"body\.model: .*not_xml\.xml is not a usable MJCF model"),
     ("scenario path is a folder", ["run", f"{T}/folder", "--out", f"{T}/o"], r"is a folder; allowed: a scenario TOML"),
     ("run memory cannot hold", ["run", f"{T}/huge.toml", "--out", f"{T}/o"],
-     r"needs 48\.8 GiB of trajectory .* above the memory limit of 16\.0 GiB"),
+     r"needs 52\.6 GiB of trajectory .* above the memory limit of 16\.0 GiB"),
     ("--out below a regular file", ["run", S, "--out", f"{T}/file/run"], r"--out .*file is a file, not a folder"),
     ("--out in an unwritable folder", ["run", S, "--out", U], r"--out .*cannot write in"),
     ("starts --n 0", ["starts", S, "--n", "0"], r"argument --n: 0 is out of range; allowed: an integer in \[1, 10000\]"),

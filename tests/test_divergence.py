@@ -65,7 +65,7 @@ def test_memory_estimate_refuses_a_run_memory_cannot_hold(flat, monkeypatch):
 
     sc = flat.with_overrides({"simulation.duration": 7200.0, "simulation.timestep": 1e-5,
                               "simulation.record_interval": 1e-5})
-    with pytest.raises(MemoryLimitError, match=r"needs 488.2 GiB.*--memory-limit"):
+    with pytest.raises(MemoryLimitError, match=r"needs 525.7 GiB.*--memory-limit"):
         Simulation(sc).run()
     monkeypatch.setenv(MEMORY_LIMIT_ENV, "0.001")  # 1 MiB: 0.2 s at 500 Hz fits, 10 s does not
     with pytest.raises(MemoryLimitError, match="above the memory limit of 0.0 GiB"):

@@ -189,8 +189,8 @@ def memory_limit() -> float:
 
 def recording_bytes(n: int, samples: int, nq: int, nv: int) -> int:
     """Bytes of Recording.allocate(n, samples, ...): 8-byte values of qpos, qvel, u, v, global
-    state, 4 x 7 torques, COG (4), tau_s, v_p and ground forces (4 x 2) per sample."""
-    return 8 * n * samples * (nq + nv + 14 + 14 + 1 + 28 + 4 + 1 + 1 + 8)
+    state, 5 x 7 torques, COG (4), tau_s, v_p and ground forces (4 x 2) per sample."""
+    return 8 * n * samples * (nq + nv + 14 + 14 + 1 + 35 + 4 + 1 + 1 + 8)
 
 
 def check_memory(n: int, duration: float, dt: float, record_interval: float, nq: int, nv: int,
