@@ -803,3 +803,26 @@ def test_stance_support_torque_extends_the_knee_on_a_tread_and_nothing_is_on_by_
     X.on[1] = 0
     _step(P, S, X)
     assert not _place(P, S, X, io, L).any()
+
+
+def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_higher():
+    P, S, X = _block(trail_delay=0.002, trail_hip=4.0, trail_knee=2.0, trail_ankle=3.0)
+    X.heel_x[:], X.toe_x[:] = [3.30, 3.02], [3.55, 3.27]  # right on tread 2, left on tread 1
+    X.heel_z[:], X.toe_z[:] = [0.34, 0.17], [0.34, 0.17]
+    X.cog_x[0] = 3.3
+    _step(P, S, X)  # the right just set down: not yet
+    assert X.feedback[[4, 8, 13]].tolist() == [0.0, 0.0, 0.0]
+    for _ in range(3):
+        _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(4.0) and X.feedback[8] == pytest.approx(2.0)
+    assert X.feedback[13] == pytest.approx(3.0)  # the left ankle extensor: the push-off
+    assert X.feedback[[2, 6, 11]].tolist() == [0.0, 0.0, 0.0]  # not the leading leg's
+    X.heel_z[0] = X.toe_z[0] = 0.17  # both on one tread: no trailing leg
+    _step(P, S, X)
+    assert X.feedback[[4, 8, 13]].tolist() == [0.0, 0.0, 0.0]
+    P0, S0, X0 = _block()  # off by default
+    X0.heel_x[:], X0.toe_x[:], X0.cog_x[0] = [3.30, 3.02], [3.55, 3.27], 3.3
+    X0.heel_z[:], X0.toe_z[:] = [0.34, 0.17], [0.34, 0.17]
+    for _ in range(4):
+        _step(P0, S0, X0)
+    assert not X0.feedback.any()

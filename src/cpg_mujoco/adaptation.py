@@ -48,6 +48,11 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   the stance hip takes the swing hip's torque off the pelvis (`foot_hip_balance`; SIMBICON,
   Yin, Loken & van de Panne, ACM Trans. Graph. 26(3):105, 2007); a stance foot on a tread with
   the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`).
+- the trailing leg's swing: while a foot stands below the other foot, which has stood
+  `trail_delay` s on a higher step of the stairs: hip flexor += `trail_hip`, knee flexor +=
+  `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off. One tread
+  per step leaves the trailing hip short of the extension at which the flat gait's rhythm
+  starts a swing, and the walker freezes in double support (stage F1, docs/stairs.md).
 - the approach regulation (a speed command to the stability controller): at each step forward
   while the COG is within `approach_lead` m before the first riser, the footfall that will land
   on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
@@ -216,6 +221,16 @@ SCHEMA = {
         # at a 17-18 cm rise: Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
         "support_knee_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
         "support_hip_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
+        # the trailing leg's swing, started from the stairs: once the leading foot has stood
+        # `trail_delay` s on a higher step, drive to the trailing leg's hip and knee flexors and
+        # ankle extensor (push-off) until it lifts off. One tread per step leaves the trailing
+        # hip short of the extension at which the flat gait's rhythm starts a swing (stage F1,
+        # docs/stairs.md); Taga 1998's discrete movement generator receives the phase from the
+        # rhythm and may set it. Gains 0: no effect
+        "trail_delay": _f(0.0, 2.0, "s", default=0.1, optional=True),
+        "trail_hip": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        "trail_knee": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        "trail_ankle": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
         "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
@@ -225,7 +240,7 @@ KEYS = SCHEMA["adaptation"]
 # neuron indices (0-based, pair order of rhythm.py: flexor even, extensor odd) per leg
 HIP_FLEX, HIP_EXT = (2, 4), (3, 5)
 KNEE_FLEX, KNEE_EXT = (6, 8), (7, 9)
-ANKLE_FLEX = (10, 12)
+ANKLE_FLEX, ANKLE_EXT = (10, 12), (11, 13)
 V_MIN = 0.1  # m/s: the speed under which the time to contact is taken at this speed
 STEP_MIN = 0.1  # m: shorter "steps" (a foot set down again after a bounce) are not step lengths
 
@@ -285,6 +300,10 @@ class PARAMS(NamedTuple):
     foot_hip_balance: np.ndarray  # share of the swing hip's torque the stance hip takes
     support_knee_torque: np.ndarray  # N m/m
     support_hip_torque: np.ndarray  # N m/m
+    trail_delay: np.ndarray  # s
+    trail_hip: np.ndarray  # drive
+    trail_knee: np.ndarray  # drive
+    trail_ankle: np.ndarray  # drive (ankle extensor)
     leg_geometry: np.ndarray  # (3, 2) x, z of the hip in the pelvis frame, the knee in the
     # thigh's, the ankle in the shank's (the model's body positions; both legs alike)
 
@@ -319,7 +338,8 @@ def pack(sc, body) -> PARAMS:
                   float(a["mode_exit_steps"]), mode_drive(a),
                   a["foot_stiffness"], a["foot_damping"], a["foot_lift"], a["foot_force_max"],
                   a["foot_zone"], a["foot_hip_balance"],
-                  a["support_knee_torque"], a["support_hip_torque"], leg_geometry(body))
+                  a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
+                  a["trail_hip"], a["trail_knee"], a["trail_ankle"], leg_geometry(body))
 
 
 def leg_geometry(body) -> np.ndarray:
@@ -522,6 +542,14 @@ def drive(i, P, S, X, dt):
             if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
                 d[HIP_EXT[leg]] += P.support_hip[i] * short
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
+        if (on and X.on[other] != 0 and legs[other, 1] >= P.trail_delay[i]
+                and (P.trail_hip[i] != 0.0 or P.trail_knee[i] != 0.0 or P.trail_ankle[i] != 0.0)
+                and mid_other > P.start_x[i] and mid_other < top_riser + P.tread[i]
+                and min(X.heel_z[other], X.toe_z[other]) > min(X.heel_z[leg], X.toe_z[leg])
+                + 0.5 * P.rise[i]):  # trailing below a leading foot on a higher step
+            d[HIP_FLEX[leg]] += P.trail_hip[i]
+            d[KNEE_FLEX[leg]] += P.trail_knee[i]
+            d[ANKLE_EXT[leg]] += P.trail_ankle[i]
         if P.trip_hip[i] != 0.0 or P.trip_knee[i] != 0.0:  # the trip reaction
             g[5] += dt
             if X.on[other] != 0 and toe_at_nosing(X.toe_x[leg], X.toe_z[leg], P.start_x[i],
