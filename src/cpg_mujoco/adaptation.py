@@ -50,9 +50,9 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`).
 - the trailing leg's swing: while a foot stands below the other foot, which has stood
   `trail_delay` s on a higher step of the stairs: hip flexor += `trail_hip`, knee flexor +=
-  `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off. One tread
-  per step leaves the trailing hip short of the extension at which the flat gait's rhythm
-  starts a swing, and the walker freezes in double support (stage F1, docs/stairs.md).
+  `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off: a swing
+  started from the stair's geometry, not left to the rhythm's phase alone. Stage F1's walker
+  freezes in double support on treads 1 and 2 (docs/stairs.md).
 - the approach regulation (a speed command to the stability controller): at each step forward
   while the COG is within `approach_lead` m before the first riser, the footfall that will land
   on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
@@ -223,10 +223,9 @@ SCHEMA = {
         "support_hip_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
         # the trailing leg's swing, started from the stairs: once the leading foot has stood
         # `trail_delay` s on a higher step, drive to the trailing leg's hip and knee flexors and
-        # ankle extensor (push-off) until it lifts off. One tread per step leaves the trailing
-        # hip short of the extension at which the flat gait's rhythm starts a swing (stage F1,
-        # docs/stairs.md); Taga 1998's discrete movement generator receives the phase from the
-        # rhythm and may set it. Gains 0: no effect
+        # ankle extensor (push-off) until it lifts off: stage F1's walker freezes in double
+        # support on treads 1 and 2 (docs/stairs.md); Taga 1998's discrete movement generator
+        # receives the phase from the rhythm and may set it. Gains 0: no effect
         "trail_delay": _f(0.0, 2.0, "s", default=0.1, optional=True),
         "trail_hip": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "trail_knee": _f(-1e3, 1e3, "", default=0.0, optional=True),
