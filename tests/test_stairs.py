@@ -826,3 +826,46 @@ def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_hig
     for _ in range(4):
         _step(P0, S0, X0)
     assert not X0.feedback.any()
+
+
+def _sphere_at_riser(nested):
+    """A 1 cm sphere (a toe) 3 cm below tread 1 at riser 2 of a stair built by
+    environment.add_stairs: the normals of its contacts, pointing from the stair to it."""
+    import mujoco
+
+    spec = mujoco.MjSpec()
+    spec.add_material(name="stairs")
+    environment.add_stairs(spec, 0.08, 0.28, 10, 3.0, landing=5.0, nested=nested)
+    ball = spec.worldbody.add_body(name="toe", pos=[3.28, 0.0, 0.05])
+    ball.add_freejoint()
+    ball.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0], mass=0.1,
+                  contype=1, conaffinity=1)
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    body = m.body("toe").id
+    return [(1.0 if m.geom_bodyid[c.geom2] == body else -1.0) * c.frame[:3]
+            for c in d.contact[:d.ncon]]
+
+
+def test_nested_stair_boxes_push_a_sunk_toe_up_where_adjacent_boxes_hold_it():
+    """Adjacent boxes (the default): inside both boxes at their shared face, each pushes the
+    sphere out through that face, opposite ways along x, and none up (it hangs there on
+    friction). Nested boxes: the lower box pushes it up through its top, the higher back through
+    its riser."""
+    normals = _sphere_at_riser(False)
+    assert len(normals) == 2
+    assert sorted(round(n[0]) for n in normals) == [-1, 1]
+    assert all(abs(n[2]) < 1e-9 for n in normals)
+    normals = _sphere_at_riser(True)
+    assert any(n[2] > 0.99 for n in normals) and any(n[0] < -0.99 for n in normals)
+    assert not any(n[0] > 0.5 for n in normals)
+    from cpg_mujoco.body import build_model
+
+    m = build_model(scenario.load(STAIRS).with_overrides({"ground.stairs.boxes": "nested"})).model
+    end = 3.0 + 9 * 0.28 + 5.0
+    for k in (1, 5, 10):
+        g = m.geom(f"stair_{k}").id
+        assert m.geom_pos[g][0] - m.geom_size[g][0] == pytest.approx(3.0 + (k - 1) * 0.28)
+        assert m.geom_pos[g][0] + m.geom_size[g][0] == pytest.approx(end)
+    assert "boxes" not in scenario.load(STAIRS)["ground.stairs"]  # optional: digests unchanged

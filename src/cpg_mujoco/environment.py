@@ -102,10 +102,18 @@ FLOOR_REACH = 1000.0  # m: the floor slabs' length before the first riser and af
 
 def add_stairs(spec: mujoco.MjSpec, rise: float, tread: float, count: int, start_x: float,
                width: float = 1.0, landing: float = LANDING_LENGTH, friction: float = 1.0,
-               solref=(0.02, 1.0)) -> None:
+               solref=(0.02, 1.0), nested: bool = False) -> None:
     """Add the stair to the world body of `spec`: a box per step (the last one the landing,
     `landing` m long) and floor slabs before the first riser and after the landing, all with the
     ground's friction and solref, all reaching FLOOR_DEPTH below z = 0.
+
+    The boxes: side by side, each its tread long (nested False, ground.stairs.boxes =
+    "adjacent"), or each from its riser to the landing's end, the higher over the lower (nested
+    True, "nested"). The surface is the same. Below it they differ: a contact sphere pressed
+    below a tread at the next riser is inside two adjacent boxes, and MuJoCo pushes it out of
+    each through its nearest face, opposite ways along x (a toe held there with 1400 N from each
+    side, stage F1, docs/stairs.md); in nested boxes the lower box's nearest face is its top and
+    the higher box's its riser: the sphere is pushed up and back.
 
     The contact surface is then these boxes alone: the caller switches the floor plane's
     collisions off. With the plane colliding, a foot on a step lower than the contact's sink
@@ -119,9 +127,9 @@ def add_stairs(spec: mujoco.MjSpec, rise: float, tread: float, count: int, start
             material=material, group=3 if material is None else 0)
 
     box("floor_before", start_x - FLOOR_REACH, start_x, 0.0, None)
+    end = landing_end(start_x, tread, count, landing)
     for k in range(1, count + 1):
         length = tread if k < count else landing
         x0 = start_x + (k - 1) * tread
-        box(f"stair_{k}", x0, x0 + length, k * rise, "stairs")
-    end = landing_end(start_x, tread, count, landing)
+        box(f"stair_{k}", x0, end if nested else x0 + length, k * rise, "stairs")
     box("floor_after", end, end + FLOOR_REACH, 0.0, None)

@@ -43,6 +43,14 @@ SCHEMA = {
             # the landing at the top, from the last riser; beyond it the floor again. Left out of
             # the resolved data where a file does not name it (environment.LANDING_LENGTH then).
             "landing": _f(unit="m", hi=1000.0, default=LANDING_LENGTH, optional=True, **POS),
+            # MuJoCo's boxes of the steps: "adjacent" (each step's box its tread long, the boxes
+            # side by side; where a file does not name it) or "nested" (each step's box from its
+            # riser to the landing's end, over the ones below). A toe sphere pressed below a
+            # tread at a riser sits inside two adjacent boxes whose nearest faces push it
+            # opposite ways, 1400 N each, and holds it there; nested boxes push it up and back
+            # (environment.add_stairs, docs/stairs.md)
+            "boxes": Spec("choice", choices=("adjacent", "nested"), default="adjacent",
+                          optional=True),
         },
     },
 }

@@ -139,7 +139,8 @@ def _compile(scenario: Scenario) -> Body:
         st = ground["stairs"]
         environment.add_stairs(spec, st["rise"], st["tread"], st["count"], st["start_x"],
                                landing=environment.landing_length(st),
-                               friction=ground["friction"], solref=ground["solref"])
+                               friction=ground["friction"], solref=ground["solref"],
+                               nested=st.get("boxes", "adjacent") == "nested")
         floor = spec.geom("floor")  # drawn, no longer touched: the stair's slabs carry the walker
         floor.contype, floor.conaffinity = 0, 0
     model = spec.compile()
