@@ -385,6 +385,19 @@ def next_riser(x, start_x, tread, count):
 
 
 @njit(cache=True)
+def riser_below(target, start_x, tread, count):
+    """x of the riser at the back of the step that x = target lies on (the treads and the
+    landing; the first riser before it)."""
+    return start_x + min(math.floor((target - start_x) / tread), count - 1.0) * tread
+
+
+@njit(cache=True)
+def step_top(riser, start_x, tread, rise):
+    """Height of the step that begins at the riser at x = riser (its edge)."""
+    return (math.floor((riser - start_x) / tread + 0.5) + 1.0) * rise
+
+
+@njit(cache=True)
 def landing_target(nominal, foot, start_x, tread, count, margin):
     """Where the swing foot's midpoint should land, from its nominal landing point: unchanged
     where the whole foot (with `margin` to the edges) fits on the approach or on the landing;
@@ -445,7 +458,7 @@ def toe_at_nosing(toe_x, toe_z, start_x, rise, tread, count, zone):
     face = next_riser(toe_x, start_x, tread, count)
     if face - toe_x > zone:  # also inf: past the last riser
         return False
-    edge = (math.floor((face - start_x) / tread + 0.5) + 1.0) * rise
+    edge = step_top(face, start_x, tread, rise)
     below = edge - toe_z
     return below >= 0.0 and below <= min(zone, 0.5 * rise)
 
@@ -519,14 +532,12 @@ def drive(i, P, S, X, dt):
                 if X.toe_x[leg] < P.start_x[i] - P.margin[i]:
                     edge = math.inf
             elif g[4] != math.inf:  # aimed at a step: once the heel is over it, nothing to clear
-                riser = P.start_x[i] + min(math.floor((g[4] - P.start_x[i]) / P.tread[i]),
-                                           P.count[i] - 1.0) * P.tread[i]
+                riser = riser_below(g[4], P.start_x[i], P.tread[i], P.count[i])
                 if X.heel_x[leg] >= riser:
                     edge = math.inf
             if edge - X.toe_x[leg] < P.lift_look[i]:  # near the riser, or straddling its edge
-                k = math.floor((edge - P.start_x[i]) / P.tread[i] + 0.5) + 1.0
                 low = min(X.heel_z[leg], X.toe_z[leg])
-                deficit = k * P.rise[i] + P.margin[i] - low
+                deficit = step_top(edge, P.start_x[i], P.tread[i], P.rise[i]) + P.margin[i] - low
                 if deficit > 0.0:
                     d[HIP_FLEX[leg]] += P.lift_hip[i] * deficit
                     d[KNEE_FLEX[leg]] += P.lift_knee[i] * deficit
@@ -661,8 +672,8 @@ def place(i, io, L, P, S, X):
         target = g[4]
         if g[2] == 0.0 or target == math.inf or target < start:
             continue
-        riser = start + min(math.floor((target - start) / tread), count - 1.0) * tread
-        edge = (math.floor((riser - start) / tread + 0.5) + 1.0) * rise
+        riser = riser_below(target, start, tread, count)
+        edge = step_top(riser, start, tread, rise)
         a = L.sadr[SA_VEL + leg]  # heel velocity; the toe's at SA_VEL + 2 + leg
         b = L.sadr[SA_VEL + 2 + leg]
         vx = 0.5 * (io.sens[a] + io.sens[b])
