@@ -104,7 +104,7 @@ import numpy as np
 from numba import njit
 
 from ._kernel import kernel
-from .body import SA_VEL
+from .body import DEFAULT_MODEL, SA_VEL
 from .environment import landing_length, last_riser
 from .schema import JOINT_TYPE_OF, JOINT_TYPES, POS, OptionalTable, Spec, filled
 from .schema import number as _f
@@ -347,8 +347,7 @@ def leg_geometry(body) -> np.ndarray:
     if body is None:
         import mujoco
 
-        from .resources import MODELS
-        m = mujoco.MjModel.from_xml_path(str(MODELS / "biped_planar.xml"))
+        m = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     else:
         m = body.model
     return np.array([m.body_pos[m.body(name).id][[0, 2]]

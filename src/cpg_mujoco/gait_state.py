@@ -24,6 +24,12 @@ NAMES = ("g1 double, R ahead", "g2 R single, R ahead", "g3 R single, L ahead",
          "g4 double, L ahead", "g5 L single, L ahead", "g6 L single, R ahead")
 
 
+def flight_share(states) -> float:
+    """The fraction of the samples of a global-state record (per sample: 0..5 or FLIGHT) in
+    which neither foot is on the ground; walking has none, a bound some."""
+    return float(np.mean(np.asarray(states) == FLIGHT))
+
+
 @njit(cache=True)
 def indicator(x):
     """I(x) of eq. 3: 1 for x > 0, else 0."""

@@ -311,7 +311,7 @@ def flight_fraction(traj: dict, skip: float) -> float:
     after = traj["time"] >= skip
     if not after.any():
         return 1.0
-    return float(np.mean(traj["global_state"][after] == gait_state.FLIGHT))
+    return gait_state.flight_share(traj["global_state"][after])
 
 
 def score(obj: Objective, on: dict, off: dict | None = None) -> float:

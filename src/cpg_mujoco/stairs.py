@@ -33,7 +33,7 @@ import numpy as np
 
 from .analysis import contacts, paper_angles, strikes
 from .environment import landing_end, last_riser, stairs_args
-from .gait_state import FLIGHT
+from .gait_state import flight_share
 from .scorecard import judge
 from .loop import trajectory
 
@@ -199,7 +199,7 @@ def parts(traj: dict, scenario) -> dict:
                 placed = np.abs(traj["torque_adaptation"][m][:, legs]).mean()
                 share = float(placed / active) if active > 0 else None
             out[name] = dict(seconds=seconds, speed=float(vx[m].mean()),
-                             flight=float(np.mean(traj["global_state"][m] == FLIGHT)),
+                             flight=flight_share(traj["global_state"][m]),
                              placement_share=share)
     return out
 
