@@ -805,6 +805,28 @@ def test_stance_support_torque_extends_the_knee_on_a_tread_and_nothing_is_on_by_
     assert not _place(P, S, X, io, L).any()
 
 
+def test_swing_foot_pitch_is_held_toward_its_target_over_a_swing_aimed_at_a_tread():
+    from cpg_mujoco.body import SA_VEL
+
+    kp, bp, target = 50.0, 5.0, 0.1
+    P, S, X, io, L = _place_block(foot_pitch_stiffness=kp, foot_pitch_damping=bp,
+                                  foot_pitch=target)
+    _step(P, S, X)
+    X.on[1] = 0  # the left lifts off, aimed at tread 1
+    _step(P, S, X)
+    X.heel_x[1], X.toe_x[1], X.heel_z[1], X.toe_z[1] = 2.0, 2.25, 0.10, 0.05  # toe down
+    toe_vz = L.sadr[SA_VEL + 3] + 2
+    io.sens[toe_vz] = 0.7  # the toe rising 0.5 m/s faster than the heel (0.2 m/s)
+    row = _place(P, S, X, io, L)
+    pitch = math.atan2(-0.05, 0.25)
+    rate = 0.25 * 0.5 / (0.25**2 + 0.05**2)
+    assert row[6] == pytest.approx(kp * (target - pitch) - bp * rate)
+    assert row[6] > 0.0  # dorsiflexion: the toe is lifted
+    assert row[[0, 1, 2, 3, 4, 5]].tolist() == [0.0] * 6  # no force at the foot: no hip, knee
+    X.on[1] = 1  # on the ground: no pitch control
+    assert not _place(P, S, X, io, L).any()
+
+
 def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_higher():
     P, S, X = _block(trail_delay=0.002, trail_hip=4.0, trail_knee=2.0, trail_ankle=3.0)
     X.heel_x[:], X.toe_x[:] = [3.30, 3.02], [3.55, 3.27]  # right on tread 2, left on tread 1

@@ -216,6 +216,14 @@ SCHEMA = {
         # Panne, ACM Trans. Graph. 26(3):105, 2007: the stance hip balances the swing hip's
         # torque on the trunk); 0: the pelvis takes the reaction
         "foot_hip_balance": _f(0.0, 1.0, "", default=1.0, optional=True),
+        # the swing foot's pitch on the stairs: an ankle spring-damper toward `foot_pitch` (the
+        # sole's angle from the horizontal, toe up positive) over every swing aimed at a tread, the
+        # ankle dorsiflexion that lifts the toe over the riser ahead of it in stair ascent (about
+        # 10-15 deg of dorsiflexion in swing: Riener et al. 2002; Protopapadaki et al. 2007);
+        # 0: no effect
+        "foot_pitch_stiffness": _f(0.0, 1e4, "N m/rad", default=0.0, optional=True),
+        "foot_pitch_damping": _f(0.0, 1e3, "N m s/rad", default=0.0, optional=True),
+        "foot_pitch": _f(-0.5, 0.5, "rad", default=0.0, optional=True),
         # the stance leg's support on a tread, in N m per m of COG height short of
         # support_height above the foot (the knee extensor moment of stair ascent, about 1 N m/kg
         # at a 17-18 cm rise: Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
@@ -297,6 +305,9 @@ class PARAMS(NamedTuple):
     foot_force_max: np.ndarray  # N, per axis
     foot_zone: np.ndarray  # m
     foot_hip_balance: np.ndarray  # share of the swing hip's torque the stance hip takes
+    foot_pitch_stiffness: np.ndarray  # N m/rad
+    foot_pitch_damping: np.ndarray  # N m s/rad
+    foot_pitch: np.ndarray  # rad, the swing sole's target angle (toe up positive)
     support_knee_torque: np.ndarray  # N m/m
     support_hip_torque: np.ndarray  # N m/m
     trail_delay: np.ndarray  # s
@@ -336,7 +347,8 @@ def pack(sc, body) -> PARAMS:
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
                   float(a["mode_exit_steps"]), mode_drive(a),
                   a["foot_stiffness"], a["foot_damping"], a["foot_lift"], a["foot_force_max"],
-                  a["foot_zone"], a["foot_hip_balance"],
+                  a["foot_zone"], a["foot_hip_balance"], a["foot_pitch_stiffness"],
+                  a["foot_pitch_damping"], a["foot_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
                   a["trail_hip"], a["trail_knee"], a["trail_ankle"], leg_geometry(body))
 
@@ -641,7 +653,9 @@ def place(i, io, L, P, S, X):
           F_x = K (target - m_x) - B v_x,  F_z = K (e - low) - B v_z;
     each clipped to +-foot_force_max, into hip and knee torque J^T F (hip_knee_torque); the
     other hip, on the ground, takes foot_hip_balance times the swing hip's torque with the
-    opposite sign (the pelvis then feels none of it: SIMBICON's stance hip, Yin et al. 2007).
+    opposite sign (the pelvis then feels none of it: SIMBICON's stance hip, Yin et al. 2007);
+    over the whole swing the ankle takes foot_pitch_stiffness (foot_pitch - p) -
+    foot_pitch_damping p', p the sole's angle from the horizontal (heel to toe, toe up positive).
     Stance leg on a tread, the COG L short of support_height above its foot:
       knee torque -= support_knee_torque L, hip torque -= support_hip_torque L (extension)."""
     row = S.torque[i, ADAPTATION]
@@ -652,7 +666,8 @@ def place(i, io, L, P, S, X):
     K, B, fmax = P.foot_stiffness[i], P.foot_damping[i], P.foot_force_max[i]
     lift = P.foot_lift[i]
     ks, hs = P.support_knee_torque[i], P.support_hip_torque[i]
-    if K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0:
+    kp, bp = P.foot_pitch_stiffness[i], P.foot_pitch_damping[i]
+    if K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0 and kp == 0.0 and bp == 0.0:
         return
     start, tread, rise, count = P.start_x[i], P.tread[i], P.rise[i], P.count[i]
     top_riser = last_riser(start, tread, count)
@@ -702,3 +717,8 @@ def place(i, io, L, P, S, X):
         row[3 + leg] += t_knee
         if X.on[1 - leg] != 0:  # the stance hip takes the swing hip's torque off the pelvis
             row[2 - leg] -= P.foot_hip_balance[i] * t_hip
+        if kp != 0.0 or bp != 0.0:  # the sole toward foot_pitch: dorsiflexion lifts the toe
+            dx, dz = X.toe_x[leg] - X.heel_x[leg], X.toe_z[leg] - X.heel_z[leg]
+            rate = (dx * (io.sens[b + 2] - io.sens[a + 2]) - dz * (io.sens[b] - io.sens[a])) / (
+                dx * dx + dz * dz)
+            row[5 + leg] += kp * (P.foot_pitch[i] - math.atan2(dz, dx)) - bp * rate
