@@ -737,6 +737,7 @@ def _place_block(**kw):
     P, S, X = _block(**kw)
     S.torque = np.zeros((1, 5, 7))
     X.th = np.full(8, math.pi / 2)
+    X.dth = np.zeros(8)
     sens = np.zeros(64)
     sadr = np.arange(30) * 2
     for k in (1, 3):  # the left heel's and toe's framelinvel: x, y, z
@@ -825,6 +826,22 @@ def test_swing_foot_pitch_is_held_toward_its_target_over_a_swing_aimed_at_a_trea
     assert row[[0, 1, 2, 3, 4, 5]].tolist() == [0.0] * 6  # no force at the foot: no hip, knee
     X.on[1] = 1  # on the ground: no pitch control
     assert not _place(P, S, X, io, L).any()
+
+
+def test_stance_hips_on_a_tread_share_the_pelvis_pitch_hold():
+    kt, bt, target = 1000.0, 100.0, 0.05
+    P, S, X, io, L = _place_block(pelvis_pitch_stiffness=kt, pelvis_pitch_damping=bt,
+                                  pelvis_pitch=target)
+    X.th[1], X.dth[1] = 0.5 * math.pi + 0.3, 0.4  # the pelvis pitched 0.3 rad forward, tipping on
+    assert not _place(P, S, X, io, L).any()  # both feet on the approach: no hold
+    X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = 3.02, 3.27, 0.17, 0.17  # right on tread 1
+    row = _place(P, S, X, io, L).copy()
+    want = -(kt * (0.3 - target) + bt * 0.4)  # hip extension: turns the pelvis back
+    assert row[1] == pytest.approx(want) and row[1] < 0.0
+    assert row[[0, 2, 3, 4, 5, 6]].tolist() == [0.0] * 6
+    X.heel_x[1], X.toe_x[1], X.heel_z[1], X.toe_z[1] = 3.30, 3.55, 0.34, 0.34  # left on tread 2
+    row = _place(P, S, X, io, L)
+    assert row[1] == pytest.approx(want / 2) and row[2] == pytest.approx(want / 2)
 
 
 def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_higher():

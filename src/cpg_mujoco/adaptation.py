@@ -224,6 +224,13 @@ SCHEMA = {
         "foot_pitch_stiffness": _f(0.0, 1e4, "N m/rad", default=0.0, optional=True),
         "foot_pitch_damping": _f(0.0, 1e3, "N m s/rad", default=0.0, optional=True),
         "foot_pitch": _f(-0.5, 0.5, "rad", default=0.0, optional=True),
+        # the pelvis held by the stance hips on a tread: hip torque -= pelvis_pitch_stiffness
+        # (phi - pelvis_pitch) + pelvis_pitch_damping phi', phi the pelvis's forward pitch, shared
+        # by the feet on the ground there (SIMBICON's stance hip, which servoes the trunk's pitch
+        # in the world: Yin, Loken & van de Panne 2007); 0: no effect
+        "pelvis_pitch_stiffness": _f(0.0, 1e4, "N m/rad", default=0.0, optional=True),
+        "pelvis_pitch_damping": _f(0.0, 1e3, "N m s/rad", default=0.0, optional=True),
+        "pelvis_pitch": _f(-0.5, 0.5, "rad", default=0.0, optional=True),
         # the stance leg's support on a tread, in N m per m of COG height short of
         # support_height above the foot (the knee extensor moment of stair ascent, about 1 N m/kg
         # at a 17-18 cm rise: Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
@@ -308,6 +315,9 @@ class PARAMS(NamedTuple):
     foot_pitch_stiffness: np.ndarray  # N m/rad
     foot_pitch_damping: np.ndarray  # N m s/rad
     foot_pitch: np.ndarray  # rad, the swing sole's target angle (toe up positive)
+    pelvis_pitch_stiffness: np.ndarray  # N m/rad
+    pelvis_pitch_damping: np.ndarray  # N m s/rad
+    pelvis_pitch: np.ndarray  # rad, the pelvis's target pitch (forward positive)
     support_knee_torque: np.ndarray  # N m/m
     support_hip_torque: np.ndarray  # N m/m
     trail_delay: np.ndarray  # s
@@ -348,7 +358,8 @@ def pack(sc, body) -> PARAMS:
                   float(a["mode_exit_steps"]), mode_drive(a),
                   a["foot_stiffness"], a["foot_damping"], a["foot_lift"], a["foot_force_max"],
                   a["foot_zone"], a["foot_hip_balance"], a["foot_pitch_stiffness"],
-                  a["foot_pitch_damping"], a["foot_pitch"],
+                  a["foot_pitch_damping"], a["foot_pitch"], a["pelvis_pitch_stiffness"],
+                  a["pelvis_pitch_damping"], a["pelvis_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
                   a["trail_hip"], a["trail_knee"], a["trail_ankle"], leg_geometry(body))
 
@@ -657,7 +668,10 @@ def place(i, io, L, P, S, X):
     over the whole swing the ankle takes foot_pitch_stiffness (foot_pitch - p) -
     foot_pitch_damping p', p the sole's angle from the horizontal (heel to toe, toe up positive).
     Stance leg on a tread, the COG L short of support_height above its foot:
-      knee torque -= support_knee_torque L, hip torque -= support_hip_torque L (extension)."""
+      knee torque -= support_knee_torque L, hip torque -= support_hip_torque L (extension);
+    and, shared by the feet on the ground on a tread, hip torque -= pelvis_pitch_stiffness
+      (phi - pelvis_pitch) + pelvis_pitch_damping phi', phi the pelvis's forward pitch (a hip's
+      flexion torque turns the pelvis forward over a planted thigh)."""
     row = S.torque[i, ADAPTATION]
     for j in range(row.shape[0]):
         row[j] = 0.0
@@ -667,11 +681,25 @@ def place(i, io, L, P, S, X):
     lift = P.foot_lift[i]
     ks, hs = P.support_knee_torque[i], P.support_hip_torque[i]
     kp, bp = P.foot_pitch_stiffness[i], P.foot_pitch_damping[i]
-    if K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0 and kp == 0.0 and bp == 0.0:
+    kt, bt = P.pelvis_pitch_stiffness[i], P.pelvis_pitch_damping[i]
+    if (K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0 and kp == 0.0
+            and bp == 0.0 and kt == 0.0 and bt == 0.0):
         return
     start, tread, rise, count = P.start_x[i], P.tread[i], P.rise[i], P.count[i]
     top_riser = last_riser(start, tread, count)
     legs = S.adapt_leg[i]
+    if kt != 0.0 or bt != 0.0:  # the stance hips on a tread hold the pelvis's pitch
+        held = 0
+        for leg in range(2):
+            mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
+            if X.on[leg] != 0 and mid > start and mid < top_riser + tread:
+                held += 1
+        if held > 0:
+            t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / held
+            for leg in range(2):
+                mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
+                if X.on[leg] != 0 and mid > start and mid < top_riser + tread:
+                    row[1 + leg] += t_pelvis
     for leg in range(2):
         g = legs[leg]
         mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
