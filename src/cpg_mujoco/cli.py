@@ -13,6 +13,7 @@ import argparse
 import math
 import os
 import sys
+from collections import Counter
 from pathlib import Path
 
 from . import scenario as scenario_mod
@@ -399,6 +400,9 @@ def _starts(args) -> int:
                   f"({r['walked_landing']}/{r['n']} with bad landings allowed); "
                   f"{r['bad_landings']} bad landings of {r['landings_on_stairs']} in all "
                   f"({r['across_edge']} across an edge, {r['off_surface']} off the surface)")
+            reached = Counter(run["steps_climbed"] for run in r["runs"])
+            print("  highest step a foot landed on (0: the approach; the step count: the landing): "
+                  + ", ".join(f"{k}: {reached[k]} runs" for k in sorted(reached)))
             sta = r["stances"]
             pe = sta["median_placement_error"]
             print(f"  stances on the treads: {sta['on_treads']}, {sta['across_edge']} of them "
