@@ -218,9 +218,8 @@ SCHEMA = {
         "foot_hip_balance": _f(0.0, 1.0, "", default=1.0, optional=True),
         # the swing foot's pitch on the stairs: an ankle spring-damper toward `foot_pitch` (the
         # sole's angle from the horizontal, toe up positive) over every swing aimed at a tread, the
-        # ankle dorsiflexion that lifts the toe over the riser ahead of it in stair ascent (about
-        # 10-15 deg of dorsiflexion in swing: Riener et al. 2002; Protopapadaki et al. 2007);
-        # 0: no effect
+        # ankle dorsiflexion that lifts the toe over the riser ahead of it in stair ascent
+        # (Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
         "foot_pitch_stiffness": _f(0.0, 1e4, "N m/rad", default=0.0, optional=True),
         "foot_pitch_damping": _f(0.0, 1e3, "N m s/rad", default=0.0, optional=True),
         "foot_pitch": _f(-0.5, 0.5, "rad", default=0.0, optional=True),
@@ -646,6 +645,15 @@ def hip_knee_torque(px, pz, fx, fz, hip_x, hip_z, knee_x, knee_z):
     return -m_hip, m_knee
 
 
+@njit(cache=True)
+def stands_on_stairs(on, heel_x, toe_x, start, end):
+    """1 if a foot on the ground (`on` != 0) has its midpoint between the first riser `start` and
+    `end` (place passes the top tread's end: its support and pelvis hold act on the treads and
+    the landing's first tread length), else 0."""
+    mid = 0.5 * (heel_x + toe_x)
+    return 1 if on != 0 and mid > start and mid < end else 0
+
+
 @kernel
 def place(i, io, L, P, S, X):
     """Foot placement with authority (simulation i), into the ADAPTATION row of S.torque before
@@ -687,25 +695,24 @@ def place(i, io, L, P, S, X):
         return
     start, tread, rise, count = P.start_x[i], P.tread[i], P.rise[i], P.count[i]
     top_riser = last_riser(start, tread, count)
+    end = top_riser + tread  # the support and the pelvis hold act up to here
     legs = S.adapt_leg[i]
     if kt != 0.0 or bt != 0.0:  # the stance hips on a tread hold the pelvis's pitch
         held = 0
         for leg in range(2):
-            mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
-            if X.on[leg] != 0 and mid > start and mid < top_riser + tread:
-                held += 1
+            held += stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
         if held > 0:
             t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / held
             for leg in range(2):
-                mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
-                if X.on[leg] != 0 and mid > start and mid < top_riser + tread:
+                if stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end):
                     row[1 + leg] += t_pelvis
     for leg in range(2):
         g = legs[leg]
         mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
         low = min(X.heel_z[leg], X.toe_z[leg])
         if X.on[leg] != 0:
-            if (ks != 0.0 or hs != 0.0) and mid > start and mid < top_riser + tread:
+            on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
+            if (ks != 0.0 or hs != 0.0) and on_stairs:
                 short = P.support_height[i] - (X.cog_z[0] - low)
                 if short > 0.0:
                     row[3 + leg] -= ks * short
