@@ -8,6 +8,7 @@ import pytest
 
 from cpg_mujoco import scorecard
 from cpg_mujoco.analysis import stability_activity
+from cpg_mujoco.loop import trajectory
 from cpg_mujoco.gait_state import global_state
 
 DT = 0.002
@@ -127,6 +128,16 @@ def test_stability_activity_measures_clips_changes_and_ceiling(body, flat):
     assert act["brake_on_fraction"] == pytest.approx(0.5, abs=0.01)
     assert act["brake_clipped_fraction"] == pytest.approx(0.5, abs=0.01)
     assert act["changes_per_second"] == pytest.approx(0.5 / DT, rel=0.02)
+    assert act["brake_push_power"] == 0.0 and act["brake_brake_power"] == 0.0  # ankles still
+    q = trajectory.column("qvel", "ankle_r")
+    tr["qvel"][:, q] = np.where((t % 0.5) < 0.25, -2.0, 1.0)  # plantarflexing, then dorsiflexing
+    tr["torque_active"][:] = 0.0
+    act = stability_activity(tr, flat, skip=4.0)
+    on = (t >= 4.0) & ((t % 1.0) < 0.5)
+    push = np.where(on & ((t % 0.5) < 0.25), tr["tau_s"] * 2.0, 0.0)[t >= 4.0].mean()
+    brake_ = np.where(on & ((t % 0.5) >= 0.25), -tr["tau_s"] * 1.0, 0.0)[t >= 4.0].mean()
+    assert act["brake_push_power"] == pytest.approx(push) and act["brake_push_power"] > 0.0
+    assert act["brake_brake_power"] == pytest.approx(brake_) and act["brake_brake_power"] < 0.0
 
 
 def test_the_objective_rejects_a_network_that_does_not_oscillate(flat):

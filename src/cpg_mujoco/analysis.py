@@ -195,11 +195,17 @@ def stability_activity(traj: dict, scenario, skip: float = 10.0, until: float = 
     - tau_s range, the fraction of time it sits at a clip (0 or stability.tau_s_max);
     - how often eq. 5 changes it (changes per second, over the control instants);
     - the fraction of time the brake is on (eq. 4), and of that time the fraction in which the
-      ankle's muscle ceiling (torques.limit.ankle) clips the braking torque it should deliver."""
+      ankle's muscle ceiling (torques.limit.ankle) clips the braking torque it should deliver;
+    - the delivered braking torque's power at the ankles, tau q' summed over both, split into
+      its positive part (brake_push_power, W: work put into the body, a push-off) and its
+      negative part (brake_brake_power, W: braking), each the mean over the window. A brake
+      does only negative work; eq. 4 as printed acts on every foot in contact, so on a
+      foot's push-off it can push (docs/stairs.md, "Eq. 4's work")."""
     t = traj["time"]
     steady = (t >= skip) & (t < until)
     out = dict(skip=skip, tau_s_min=None, tau_s_max=None, at_clip_fraction=None,
-               changes_per_second=None, brake_on_fraction=None, brake_clipped_fraction=None)
+               changes_per_second=None, brake_on_fraction=None, brake_clipped_fraction=None,
+               brake_push_power=None, brake_brake_power=None)
     if steady.sum() < 2 or not scenario["stability.enabled"]:
         return out
     tau_s = traj["tau_s"][steady]
@@ -215,9 +221,13 @@ def stability_activity(traj: dict, scenario, skip: float = 10.0, until: float = 
     delivered = np.clip(active + brake, -lim, lim) - active
     clipped = np.any((brake != 0.0) & (np.abs(delivered - brake) > 1e-6 * np.maximum(1, np.abs(brake))),
                      axis=1)
+    rate = traj["qvel"][steady][:, [trajectory.column("qvel", a) for a in ("ankle_r", "ankle_l")]]
+    power = (delivered * rate).sum(axis=1)
     out.update(tau_s_min=float(tau_s.min()), tau_s_max=float(tau_s.max()),
                at_clip_fraction=float(at_clip.mean()),
                changes_per_second=float(np.count_nonzero(np.diff(tau_s)) / span) if span > 0 else 0.0,
                brake_on_fraction=float(on.mean()),
-               brake_clipped_fraction=float(clipped[on].mean()) if on.any() else 0.0)
+               brake_clipped_fraction=float(clipped[on].mean()) if on.any() else 0.0,
+               brake_push_power=float(np.maximum(power, 0.0).mean()),
+               brake_brake_power=float(np.minimum(power, 0.0).mean()))
     return out

@@ -323,7 +323,9 @@ def _report_gait(sc, traj, metrics, run) -> None:
               f"{act['tau_s_max']:.2f} N m, at a clip {100 * act['at_clip_fraction']:.0f}% of the "
               f"time, eq. 5 changes it {act['changes_per_second']:.1f} times/s, brake on "
               f"{100 * act['brake_on_fraction']:.0f}%, clipped by the ankle ceiling "
-              f"{100 * act['brake_clipped_fraction']:.0f}% of that")
+              f"{100 * act['brake_clipped_fraction']:.0f}% of that; its power at the ankles "
+              f"{act['brake_push_power']:+.1f} W pushing, {act['brake_brake_power']:+.1f} W "
+              "braking")
     budget = m["torque_budget"]
     if budget:
         print("torque from the joints' range limits (passive share of the mean |torque|; peak "
@@ -415,7 +417,9 @@ def _starts(args) -> int:
                       f"tau_s at a clip {100 * cs['median_at_clip_fraction']:.0f}% of the time "
                       f"(median; worst run {100 * cs['worst_at_clip_fraction']:.0f}%), eq. 5 "
                       f"changes it {cs['median_changes_per_second']:.1f} times/s, brake on "
-                      f"{100 * cs['median_brake_on_fraction']:.0f}%")
+                      f"{100 * cs['median_brake_on_fraction']:.0f}%, its power at the ankles "
+                      f"{cs['median_brake_push_power']:+.1f} W pushing, "
+                      f"{cs['median_brake_brake_power']:+.1f} W braking")
             tl = r["climb_trunk_lean"]
             if tl["runs"]:
                 ap = tl["median_approach_mean"]

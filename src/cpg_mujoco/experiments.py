@@ -100,7 +100,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
         res["climb_stability"] = {
             "runs": len(acts),
             **{f"median_{k}": float(np.median([a[k] for a in acts])) if acts else None
-               for k in ("at_clip_fraction", "changes_per_second", "brake_on_fraction")},
+               for k in ("at_clip_fraction", "changes_per_second", "brake_on_fraction",
+                         "brake_push_power", "brake_brake_power")},
             "worst_at_clip_fraction": max((a["at_clip_fraction"] for a in acts), default=None)}
         leans = [r["trunk_lean"] for r in runs
                  if r["trunk_lean"] and r["trunk_lean"]["climb_mean"] is not None]
