@@ -376,12 +376,14 @@ def test_climb_activity_measures_the_controller_between_the_first_and_last_riser
     brake = np.zeros((len(t), 7))
     brake[:, 5] = np.where(on_stairs, -tau_s, 0.0)
     tr = {"time": t, "cog": np.stack([x, np.ones_like(x)], axis=1), "tau_s": tau_s,
-          "torque_stability": brake, "torque_active": np.zeros_like(brake)}
+          "torque_stability": brake, "torque_active": np.zeros_like(brake),
+          "qvel": np.zeros((len(t), 10))}  # still ankles: the brake does no work
     act = climb_activity(tr, sc)
     assert act["start"] == pytest.approx(first / 0.5, abs=0.02)
     assert act["end"] == pytest.approx(top / 0.5, abs=0.02)
     assert act["at_clip_fraction"] == 0.0 and act["brake_on_fraction"] == pytest.approx(1.0)
     assert act["changes_per_second"] == pytest.approx(100.0, rel=0.02)
+    assert act["brake_push_power"] == 0.0 and act["brake_brake_power"] == 0.0
     fell = climb_activity({k: v[x < first + 1.0] for k, v in tr.items()}, sc)  # a fall on tread 4
     assert fell["end"] == pytest.approx((first + 1.0) / 0.5, abs=0.02)
     assert climb_activity({k: v[t < first / 0.5 + 0.9 * CLIMB_MIN] for k, v in tr.items()}, sc) is None
