@@ -419,6 +419,15 @@ def step_top(riser, start_x, tread, rise):
 
 
 @njit(cache=True)
+def stands_on_stairs(on, heel_x, toe_x, start, end):
+    """1 if a foot on the ground (`on` != 0) has its midpoint between the first riser `start` and
+    `end` (drive and place pass the top tread's end: the push, the support, the trailing swing
+    and the pelvis hold act on the treads and the landing's first tread length), else 0."""
+    mid = 0.5 * (heel_x + toe_x)
+    return 1 if on != 0 and mid > start and mid < end else 0
+
+
+@njit(cache=True)
 def landing_target(nominal, foot, start_x, tread, count, margin):
     """Where the swing foot's midpoint should land, from its nominal landing point: unchanged
     where the whole foot (with `margin` to the edges) fits on the approach or on the landing;
@@ -498,12 +507,14 @@ def drive(i, P, S, X, dt):
         return
     c = P.rise[i] + P.margin[i]
     top_riser = last_riser(P.start_x[i], P.tread[i], P.count[i])
+    end = top_riser + P.tread[i]  # the push, the support and the trailing swing act up to here
     for leg in range(2):
         g = legs[leg]
         on = X.on[leg] != 0
         mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
         other = 1 - leg
         mid_other = 0.5 * (X.heel_x[other] + X.toe_x[other])
+        on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], P.start_x[i], end)
         if on and g[0] == 0.0:  # touch-down: the step just made
             step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
@@ -564,18 +575,18 @@ def drive(i, P, S, X, dt):
                     d[KNEE_FLEX[leg]] += P.lift_knee[i] * deficit
             if mid > g[4]:
                 d[HIP_EXT[leg]] += P.place_gain[i] * (mid - g[4])
-        if (on and g[1] < P.push_duration[i] and mid > P.start_x[i]
-                and mid < top_riser + P.tread[i]):
+        if on_stairs and g[1] < P.push_duration[i]:
             d[HIP_EXT[leg]] += P.push_gain[i] * P.rise[i]
             d[KNEE_EXT[leg]] += P.push_gain[i] * P.rise[i]
-        if on and mid > P.start_x[i] and mid < top_riser + P.tread[i]:
+        if on_stairs:
             short = P.support_height[i] - (X.cog_z[0] - min(X.heel_z[leg], X.toe_z[leg]))
             if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
                 d[HIP_EXT[leg]] += P.support_hip[i] * short
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
-        if (on and X.on[other] != 0 and legs[other, 1] >= P.trail_delay[i]
+        if (on and legs[other, 1] >= P.trail_delay[i]
                 and (P.trail_hip[i] != 0.0 or P.trail_knee[i] != 0.0 or P.trail_ankle[i] != 0.0)
-                and mid_other > P.start_x[i] and mid_other < top_riser + P.tread[i]
+                and stands_on_stairs(X.on[other], X.heel_x[other], X.toe_x[other],
+                                     P.start_x[i], end)
                 and min(X.heel_z[other], X.toe_z[other]) > min(X.heel_z[leg], X.toe_z[leg])
                 + 0.5 * P.rise[i]):  # trailing below a leading foot on a higher step
             d[HIP_FLEX[leg]] += P.trail_hip[i]
@@ -645,15 +656,6 @@ def hip_knee_torque(px, pz, fx, fz, hip_x, hip_z, knee_x, knee_z):
     return -m_hip, m_knee
 
 
-@njit(cache=True)
-def stands_on_stairs(on, heel_x, toe_x, start, end):
-    """1 if a foot on the ground (`on` != 0) has its midpoint between the first riser `start` and
-    `end` (place passes the top tread's end: its support and pelvis hold act on the treads and
-    the landing's first tread length), else 0."""
-    mid = 0.5 * (heel_x + toe_x)
-    return 1 if on != 0 and mid > start and mid < end else 0
-
-
 @kernel
 def place(i, io, L, P, S, X):
     """Foot placement with authority (simulation i), into the ADAPTATION row of S.torque before
@@ -698,14 +700,13 @@ def place(i, io, L, P, S, X):
     end = top_riser + tread  # the support and the pelvis hold act up to here
     legs = S.adapt_leg[i]
     if kt != 0.0 or bt != 0.0:  # the stance hips on a tread hold the pelvis's pitch
-        held = 0
-        for leg in range(2):
-            held += stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
-        if held > 0:
-            t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / held
-            for leg in range(2):
-                if stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end):
-                    row[1 + leg] += t_pelvis
+        right = stands_on_stairs(X.on[0], X.heel_x[0], X.toe_x[0], start, end)
+        left = stands_on_stairs(X.on[1], X.heel_x[1], X.toe_x[1], start, end)
+        if right + left > 0:
+            t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / (
+                right + left)
+            row[1] += right * t_pelvis
+            row[2] += left * t_pelvis
     for leg in range(2):
         g = legs[leg]
         mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
