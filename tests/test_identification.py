@@ -444,3 +444,35 @@ def test_pair_term_charges_a_run_without_the_controller_that_does_not_fall():
     assert score(obj, on, dict(distance=20.0, fell=True)) == pytest.approx(base - 2.0 * 5.0)
     assert score(obj, on, dict(distance=1.0, fell=True)) == pytest.approx(base - 2.0 * 2.0)
     assert score(obj, on, dict(distance=13.0, fell=False)) == pytest.approx(base - 2.0 * 15.0)
+
+
+def test_brake_push_charges_the_brakes_positive_share_of_its_work():
+    """objective.brake_push: - w * P+ / (P+ + |P-|) of the braking torque's power at the ankles
+    (unmeasured: 1); a brake that does no work pays nothing."""
+    from cpg_mujoco.objective import Objective, brake_push_share, score
+
+    assert brake_push_share(dict(brake_push_power=30.0, brake_brake_power=-10.0)) == 0.75
+    assert brake_push_share(dict(brake_push_power=0.0, brake_brake_power=-9.0)) == 0.0
+    assert brake_push_share(dict(brake_push_power=0.0, brake_brake_power=0.0)) == 0.0
+    on = dict(distance=3.0, duration=8.0, fell=True, diverged=False, speed=0.5, upright=0.1,
+              stride_cv=0.1, stance=0.6, strides=6, brake_push=0.75)
+    plain = score(Objective(duration=10.0), on)
+    assert score(Objective(duration=10.0, brake_push=4.0), on) == pytest.approx(plain - 3.0)
+    assert score(Objective(duration=10.0, brake_push=4.0), dict(on, brake_push=None)) == \
+        pytest.approx(plain - 4.0)
+    with pytest.raises(ValueError, match="objective.brake_push"):
+        Objective.from_table({"brake_push": -1.0})
+
+
+def test_brake_push_is_measured_on_a_walk():
+    """walk_terms reports the brake's positive share on a simulated walk when weighed: flat_walk's
+    brake only brakes (docs/stairs.md, "Eq. 4's work")."""
+    from cpg_mujoco.objective import Objective, walk_terms
+    from cpg_mujoco.simulation import Simulation
+    from conftest import FLAT_WALK
+
+    sim = Simulation([scenario.load(FLAT_WALK)])
+    sim.run(6.0)
+    terms = walk_terms(sim, 0, Objective(duration=6.0, brake_push=1.0, tau_s_skip=2.0))
+    assert terms["brake_push"] is not None and 0.0 <= terms["brake_push"] < 0.05
+    assert "brake_push" not in walk_terms(sim, 0, Objective(duration=6.0))

@@ -78,6 +78,12 @@ with blocks that no longer do their job):
     - w_tau_s * (fraction of time tau_s sits at 0 or tau_s_max
                  + fraction of braking time the ankle's ceiling clips the brake), after
                  `tau_s_skip` s (eq. 5 must act; unmeasured: 2)
+    - w_brake_push * P+ / (P+ + |P-|), after `tau_s_skip` s: the share of the positive work in
+                 the braking torque's work at the ankles (P+ pushing, P- braking, the delivered
+                 torque's power: cpg_mujoco.analysis.stability_activity; 0 with the brake never
+                 on; unmeasured: 1). Eq. 4 is a brake; as printed it acts on every foot in
+                 contact, and the stair stages T3-F4 walked on a brake that did more positive
+                 work than negative, the trailing foot's push-off (docs/stairs.md, "Eq. 4's work")
     - w_flight * the fraction of the time after `tau_s_skip` s with neither foot on the ground
                  (global state "flight" of eq. 3; a fall before then: 1): walking has no flight
                  phase, and the stair climbers of stage P2 bound on the landing
@@ -172,6 +178,7 @@ class Objective:
     bridging: float = 0.0
     placement: float = 0.0  # per m
     flight: float = 0.0  # per unit of the fraction of time in flight
+    brake_push: float = 0.0  # per unit of the brake's positive share of its work
 
     @classmethod
     def from_table(cls, table: dict) -> "Objective":
@@ -295,14 +302,22 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
     if obj is not None and obj.work > 0:
         budget = energy_budget(traj, sc, scorecard_mod.body_mass(body), obj.scorecard_skip)
         terms["work"] = budget["muscle_positive_per_kg"] if budget else None
-    if obj is not None and (obj.tau_s > 0 or obj.tau_s_idle > 0):
+    if obj is not None and (obj.tau_s > 0 or obj.tau_s_idle > 0 or obj.brake_push > 0):
         act = stability_activity(traj, sc, obj.tau_s_skip)
         measured = act["at_clip_fraction"] is not None
         terms["tau_s_clip"] = (act["at_clip_fraction"] + act["brake_clipped_fraction"]
                                if measured else None)
         terms["tau_s_idle"] = (float(act["brake_on_fraction"] == 0.0)
                                + float(act["changes_per_second"] == 0.0) if measured else None)
+        terms["brake_push"] = brake_push_share(act) if measured else None
     return terms
+
+
+def brake_push_share(activity: dict) -> float:
+    """P+ / (P+ + |P-|) of the braking torque's power at the ankles (stability_activity's
+    brake_push_power, brake_brake_power); 0 where the brake does no work."""
+    push, brake = activity["brake_push_power"], -activity["brake_brake_power"]
+    return push / (push + brake) if push + brake > 0 else 0.0
 
 
 def flight_fraction(traj: dict, skip: float) -> float:
@@ -341,6 +356,9 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     if obj.tau_s_idle > 0:
         c = on["tau_s_idle"]
         s -= obj.tau_s_idle * (2.0 if c is None else c)
+    if obj.brake_push > 0:
+        c = on["brake_push"]
+        s -= obj.brake_push * (1.0 if c is None else c)
     if obj.flight > 0:
         s -= obj.flight * on["flight"]
     if obj.steps > 0:
