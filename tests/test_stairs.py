@@ -201,7 +201,8 @@ def test_landing_metric_on_synthetic_strikes():
     assert m["landings_on_stairs"] == 5 and m["bad_landings"] == 1 and m["bad_indices"] == [3]
     assert m["steps_climbed"] == 10 and m["reached_landing"]
     none = stairs.landings(np.array([1.0]), np.array([1.1]), np.array([1.25]), 3.0, 0.28, 10, 5.0)
-    assert none == dict(landings_on_stairs=0, bad_landings=0, across_edge=0, off_surface=0,
+    assert none == dict(landings_on_stairs=0, bad_landings=0, bad_before_end=0, across_edge=0,
+                        off_surface=0,
                         bad_indices=[], steps_climbed=0, good_landing_steps=[],
                         reached_landing=False)
     # with the soles' heights (rise 0.1): standing on tread 2 (0.2 m) and on the landing (1.0 m)
@@ -216,6 +217,13 @@ def test_landing_metric_on_synthetic_strikes():
     assert hover["off_surface"] == 1 and hover["good_landing_steps"] == []
     assert stairs.landings(heel[1:2], com[1:2], toe[1:2], 3.0, 0.28, 10, 5.0, [0.204],
                            0.1)["bad_landings"] == 0
+    assert m["bad_before_end"] == 1 and z["bad_before_end"] == 2
+    # past the landing's far end (5.52 + 5 m): a foot across that end is a bad landing, but not
+    # one on the stair and its landing (the floor beyond, z = 0, is no step: not bad)
+    end = stairs.landings(np.array([5.6, 10.4, 10.7]), np.array([5.72, 10.52, 10.82]),
+                          np.array([5.85, 10.65, 10.95]), 3.0, 0.28, 10, 5.0,
+                          [1.0, 1.0, 0.0], 0.1)
+    assert end["bad_landings"] == 1 and end["across_edge"] == 1 and end["bad_before_end"] == 0
     k = stairs.step_index([2.9, 3.0, 5.51, 5.53, 10.6], 3.0, 0.28, 10, 5.0)
     assert k.tolist() == [0, 1, 9, 10, -1]
 

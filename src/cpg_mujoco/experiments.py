@@ -48,7 +48,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     pitch and joint angles, as one batch; count how many walk the whole duration. On stairs also
     how many reach the landing and walk LANDING_WALK m on it (the COG that far past the last
     riser; the whole landing where it is shorter) before a fall, if any (walked_landing), and how
-    many of those did it with no bad landing (climbed, cpg_mujoco.stairs), and how the stability
+    many of those did it with no bad landing on the stair and its landing (climbed; a strike past
+    the landing's far end, after the walk, does not count: cpg_mujoco.stairs), and how the stability
     controller acted over each climb (climb_activity; medians over the runs) and how far the trunk
     leaned on it (stairs.trunk_lean: median of the runs' means, the largest of their maxima),
     and how each part of the walk went (stairs.parts: the time in flight and the COG speed on
@@ -74,7 +75,7 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                        across_edge=st["across_edge"] if st else 0,
                        off_surface=st["off_surface"] if st else 0,
                        stances=st["stances"] if st else None,
-                       walked_landing=on_top, climbed=on_top and st["bad_landings"] == 0,
+                       walked_landing=on_top, climbed=on_top and st["bad_before_end"] == 0,
                        climb_stability=climb_activity(tr, sc),
                        trunk_lean=st["trunk_lean"] if st else None,
                        parts=st["parts"] if st else None)

@@ -68,7 +68,11 @@ def landings(heel_x, com_x, toe_x, start_x, tread, count, landing, sole_z=None,
         off = on_stairs & ~across & (np.abs(np.asarray(sole_z, float) - surface) >= 0.5 * rise)
     bad = across | off
     good_steps = com[on_stairs & ~bad]
+    # past the landing's far end the walker has left the stair and its landing: a strike there
+    # (a foot across that end, or on the floor beyond) is outside the task's ground
+    inside = (heel >= 0) & (com >= 0) & (toe >= 0)
     return dict(landings_on_stairs=int(on_stairs.sum()), bad_landings=int(bad.sum()),
+                bad_before_end=int((bad & inside).sum()),
                 across_edge=int(across.sum()), off_surface=int(off.sum()),
                 bad_indices=[int(i) for i in np.flatnonzero(bad)],
                 steps_climbed=int(min(com[on_stairs].max(initial=0), count)) if len(com) else 0,
