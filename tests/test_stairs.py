@@ -202,8 +202,7 @@ def test_landing_metric_on_synthetic_strikes():
     assert m["steps_climbed"] == 10 and m["reached_landing"]
     none = stairs.landings(np.array([1.0]), np.array([1.1]), np.array([1.25]), 3.0, 0.28, 10, 5.0)
     assert none == dict(landings_on_stairs=0, bad_landings=0, bad_before_end=0, across_edge=0,
-                        off_surface=0,
-                        bad_indices=[], steps_climbed=0, good_landing_steps=[],
+                        off_surface=0, bad_indices=[], steps_climbed=0, good_landing_steps=[],
                         reached_landing=False)
     # with the soles' heights (rise 0.1): standing on tread 2 (0.2 m) and on the landing (1.0 m)
     # is fine (twice on the landing); a foot over tread 3 whose lowest sole point is at tread 4's height (0.4 m: a toe

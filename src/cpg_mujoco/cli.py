@@ -398,7 +398,7 @@ def _starts(args) -> int:
               f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
         if "climbed" in r:
             print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked "
-                  f"{LANDING_WALK:g} m on the landing with no bad landing "
+                  f"{LANDING_WALK:g} m on the landing with no bad landing on them "
                   f"({r['walked_landing']}/{r['n']} with bad landings allowed); "
                   f"{r['bad_landings']} bad landings of {r['landings_on_stairs']} in all "
                   f"({r['across_edge']} across an edge, {r['off_surface']} off the surface)")
