@@ -244,6 +244,17 @@ SCHEMA = {
         "trail_hip": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "trail_knee": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "trail_ankle": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        # the first level steps on the landing: the first `landing_swings` swings that start
+        # from the landing (the foot's midpoint past the last riser) get the discrete movement
+        # (the clearance pulse, for rise + margin) and, before lift-off, while the other foot
+        # stands ahead on the landing, drive to the trailing leg's hip and knee flexors and ankle
+        # extensor (landing_hip, landing_knee, landing_ankle), as the climb's swings get the
+        # trail_* drive: no riser ahead triggers them there, and the climb's crouched, slow gait
+        # drags the foot (docs/stairs.md, "The landing's first steps"). 0: no effect
+        "landing_swings": Spec("int", 0, 10, "swings", default=0, optional=True),
+        "landing_hip": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        "landing_knee": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        "landing_ankle": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
         "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
@@ -323,6 +334,10 @@ class PARAMS(NamedTuple):
     trail_hip: np.ndarray  # drive
     trail_knee: np.ndarray  # drive
     trail_ankle: np.ndarray  # drive (ankle extensor)
+    landing_swings: np.ndarray  # swings from the landing that get the climb's swing drive
+    landing_hip: np.ndarray  # drive
+    landing_knee: np.ndarray  # drive
+    landing_ankle: np.ndarray  # drive (ankle extensor)
     leg_geometry: np.ndarray  # (3, 2) x, z of the hip in the pelvis frame, the knee in the
     # thigh's, the ankle in the shank's (the model's body positions; both legs alike)
 
@@ -334,8 +349,8 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "ad
 # was last caught at a nosing (s; inf: never), the swing foot over its target tread (0/1,
 # `place`); adapt_step: the latest measured step length (m, 0 before the first); adapt_mode:
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
-# or, on the stairs, the stair speed, read by the stability controller; adapt_top: (2) the
-# steps set down on the landing so far and the leg of the latest
+# or, on the stairs, the stair speed, read by the stability controller; adapt_top: (3) the
+# steps set down on the landing so far, the leg of the latest, and the swings started from it
 
 
 def pack(sc, body) -> PARAMS:
@@ -360,7 +375,8 @@ def pack(sc, body) -> PARAMS:
                   a["foot_pitch_damping"], a["foot_pitch"], a["pelvis_pitch_stiffness"],
                   a["pelvis_pitch_damping"], a["pelvis_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
-                  a["trail_hip"], a["trail_knee"], a["trail_ankle"], leg_geometry(body))
+                  a["trail_hip"], a["trail_knee"], a["trail_ankle"], float(a["landing_swings"]),
+                  a["landing_hip"], a["landing_knee"], a["landing_ankle"], leg_geometry(body))
 
 
 def leg_geometry(body) -> np.ndarray:
@@ -391,7 +407,7 @@ def initial(sc) -> dict:
     leg[:, 5] = math.inf  # no trip yet
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
-                adapt_dv=np.float64(0.0), adapt_top=np.array([0.0, -1.0]))
+                adapt_dv=np.float64(0.0), adapt_top=np.array([0.0, -1.0, 0.0]))
 
 
 @njit(cache=True)
@@ -425,6 +441,20 @@ def stands_on_stairs(on, heel_x, toe_x, start, end):
     and the pelvis hold act on the treads and the landing's first tread length), else 0."""
     mid = 0.5 * (heel_x + toe_x)
     return 1 if on != 0 and mid > start and mid < end else 0
+
+
+@njit(cache=True)
+def trails_on_landing(on, heel_x, toe_x, legs, leg, top_riser, trail_delay, swings_done,
+                      landing_swings):
+    """Whether foot `leg` (ground flags `on`, heel and toe x of both feet) stands on the landing (its midpoint past the last riser) behind the
+    other foot, which has stood there `trail_delay` s, before one of the landing's first
+    `landing_swings` swings (`swings_done` of them started so far)."""
+    other = 1 - leg
+    if on[leg] == 0 or on[other] == 0 or swings_done >= landing_swings:
+        return False
+    mid = 0.5 * (heel_x[leg] + toe_x[leg])
+    return (mid > top_riser and mid < 0.5 * (heel_x[other] + toe_x[other])
+            and legs[other, 1] >= trail_delay)
 
 
 @njit(cache=True)
@@ -515,6 +545,10 @@ def drive(i, P, S, X, dt):
         other = 1 - leg
         mid_other = 0.5 * (X.heel_x[other] + X.toe_x[other])
         on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], P.start_x[i], end)
+        pre_swing = trails_on_landing(X.on, X.heel_x, X.toe_x, legs, leg, top_riser,
+                                      P.trail_delay[i], S.adapt_top[i, 2], P.landing_swings[i])
+        if pre_swing:  # a trailing foot on the landing: no push, no support
+            on_stairs = 0
         if on and g[0] == 0.0:  # touch-down: the step just made
             step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
@@ -533,6 +567,11 @@ def drive(i, P, S, X, dt):
             g[1] = 0.0
             ahead = next_riser(X.toe_x[leg], P.start_x[i], P.tread[i], P.count[i]) - X.toe_x[leg]
             g[2] = 1.0 if ahead < P.trigger_time[i] * max(X.cog_v[0], V_MIN) else 0.0
+            if mid > top_riser:  # a swing from the landing: one of its first?
+                top = S.adapt_top[i]
+                top[2] += 1.0
+                if top[2] <= P.landing_swings[i]:
+                    g[2] = 1.0
             g[3] = 0.0
             g[4] = math.inf
             g[6] = 0.0
@@ -583,15 +622,20 @@ def drive(i, P, S, X, dt):
             if short > 0.0:  # the COG is lower over this foot than the flat gait carries it
                 d[HIP_EXT[leg]] += P.support_hip[i] * short
                 d[KNEE_EXT[leg]] += P.support_knee[i] * short
-        if (on and legs[other, 1] >= P.trail_delay[i]
-                and (P.trail_hip[i] != 0.0 or P.trail_knee[i] != 0.0 or P.trail_ankle[i] != 0.0)
-                and stands_on_stairs(X.on[other], X.heel_x[other], X.toe_x[other],
-                                     P.start_x[i], end)
-                and min(X.heel_z[other], X.toe_z[other]) > min(X.heel_z[leg], X.toe_z[leg])
-                + 0.5 * P.rise[i]):  # trailing below a leading foot on a higher step
-            d[HIP_FLEX[leg]] += P.trail_hip[i]
-            d[KNEE_FLEX[leg]] += P.trail_knee[i]
-            d[ANKLE_EXT[leg]] += P.trail_ankle[i]
+        if on and legs[other, 1] >= P.trail_delay[i]:
+            if ((P.trail_hip[i] != 0.0 or P.trail_knee[i] != 0.0 or P.trail_ankle[i] != 0.0)
+                    and stands_on_stairs(X.on[other], X.heel_x[other], X.toe_x[other],
+                                         P.start_x[i], end)
+                    and min(X.heel_z[other], X.toe_z[other])
+                    > min(X.heel_z[leg], X.toe_z[leg]) + 0.5 * P.rise[i]):
+                # trailing below a leading foot on a higher step
+                d[HIP_FLEX[leg]] += P.trail_hip[i]
+                d[KNEE_FLEX[leg]] += P.trail_knee[i]
+                d[ANKLE_EXT[leg]] += P.trail_ankle[i]
+            elif pre_swing:  # behind it on the landing, before one of the landing's first swings
+                d[HIP_FLEX[leg]] += P.landing_hip[i]
+                d[KNEE_FLEX[leg]] += P.landing_knee[i]
+                d[ANKLE_EXT[leg]] += P.landing_ankle[i]
         if P.trip_hip[i] != 0.0 or P.trip_knee[i] != 0.0:  # the trip reaction
             g[5] += dt
             if X.on[other] != 0 and toe_at_nosing(X.toe_x[leg], X.toe_z[leg], P.start_x[i],
@@ -702,6 +746,13 @@ def place(i, io, L, P, S, X):
     if kt != 0.0 or bt != 0.0:  # the stance hips on a tread hold the pelvis's pitch
         right = stands_on_stairs(X.on[0], X.heel_x[0], X.toe_x[0], start, end)
         left = stands_on_stairs(X.on[1], X.heel_x[1], X.toe_x[1], start, end)
+        for leg in range(2):  # a trailing foot on the landing holds no pelvis
+            if trails_on_landing(X.on, X.heel_x, X.toe_x, legs, leg, top_riser,
+                                 P.trail_delay[i], S.adapt_top[i, 2], P.landing_swings[i]):
+                if leg == 0:
+                    right = 0
+                else:
+                    left = 0
         if right + left > 0:
             t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / (
                 right + left)
@@ -713,6 +764,10 @@ def place(i, io, L, P, S, X):
         low = min(X.heel_z[leg], X.toe_z[leg])
         if X.on[leg] != 0:
             on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
+            if on_stairs and trails_on_landing(X.on, X.heel_x, X.toe_x, legs, leg, top_riser,
+                                               P.trail_delay[i], S.adapt_top[i, 2],
+                                               P.landing_swings[i]):
+                on_stairs = 0  # a trailing foot on the landing: no support
             if (ks != 0.0 or hs != 0.0) and on_stairs:
                 short = P.support_height[i] - (X.cog_z[0] - low)
                 if short > 0.0:
