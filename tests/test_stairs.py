@@ -876,6 +876,55 @@ def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_hig
     assert not X0.feedback.any()
 
 
+
+def _on_landing(P, S, X, io, L):
+    """Both feet on the landing of stairs.toml (1.7 m up): the right ahead (its midpoint within
+    a tread length of the last riser, where the support acts), the left just past the riser
+    behind it; both set down, then 5 ms on."""
+    X.heel_x[:], X.toe_x[:] = [TOP + 0.1, TOP - 0.1], [TOP + 0.35, TOP + 0.15]
+    X.heel_z[:], X.toe_z[:] = [1.7, 1.7], [1.7, 1.7]
+    X.cog_x[0], X.cog_z[0] = TOP + 0.1, 2.6
+    for _ in range(5):
+        _step(P, S, X)
+    return _place(P, S, X, io, L).copy()
+
+
+def test_landing_swings_drive_the_trailing_foot_on_the_landing_and_free_it_of_support():
+    """landing_swings = 1: the foot behind on the landing gets landing_hip, _knee, _ankle (hip
+    and knee flexors, ankle extensor) and neither support nor pelvis hold, and its lift-off
+    starts the clearance pulse; the next swing from the landing gets none of it. Default 0: a
+    trailing foot there is supported like any foot on a tread."""
+    gains = dict(support_knee_torque=300.0, support_hip_torque=100.0, support_height=1.0,
+                 pelvis_pitch_stiffness=1000.0, trail_delay=0.002, hip_clearance=10.0,
+                 pulse=0.01)
+    landing = dict(landing_hip=1.0, landing_knee=2.0, landing_ankle=3.0)
+    P0, S0, X0, io0, L0 = _place_block(**gains, **landing)
+    assert P0.landing_swings[0] == 0.0
+    row0 = _on_landing(P0, S0, X0, io0, L0)
+    short = 1.0 - (2.6 - 1.7)
+    assert row0[4] == pytest.approx(-300.0 * short) and row0[3] == row0[4]  # both supported
+    P, S, X, io, L = _place_block(landing_swings=1, **gains, **landing)
+    row = _on_landing(P, S, X, io, L)
+    assert (X.feedback - X0.feedback)[[4, 8, 13]].tolist() == pytest.approx([1.0, 2.0, 3.0])
+    assert np.count_nonzero(X.feedback - X0.feedback) == 3
+    assert row[3] == pytest.approx(row0[3]) and row[4] == 0.0  # the leading foot's alone
+    X.th[1] = 0.5 * math.pi + 0.1  # the pelvis pitched: the leading stance hip holds it alone
+    row = _place(P, S, X, io, L)
+    assert row[1] == pytest.approx(-1000.0 * 0.1 - 100.0 * short)  # not halved
+    X.th[1] = 0.5 * math.pi
+    X.on[1] = 0  # the left lifts off: the clearance pulse, no riser ahead
+    _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))
+    assert S.adapt_top[0, 2] == 1.0
+    X.heel_x[1], X.toe_x[1], X.on[1] = TOP + 0.5, TOP + 0.75, 1  # set down ahead
+    for _ in range(5):
+        _step(P, S, X)
+    X0.heel_x[1], X0.toe_x[1], X0.on[1] = TOP + 0.5, TOP + 0.75, 1
+    for _ in range(5):
+        _step(P0, S0, X0)
+    assert X.feedback.tolist() == X0.feedback.tolist()  # the right, now behind: the second swing
+    assert _place(P, S, X, io, L)[3] == pytest.approx(-300.0 * short)  # supported again
+
 def _sphere_at_riser(nested):
     """A 1 cm sphere (a toe) 3 cm below tread 1 at riser 2 of a stair built by
     environment.add_stairs: the normals of its contacts, pointing from the stair to it."""
