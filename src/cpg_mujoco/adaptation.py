@@ -53,6 +53,11 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off: a swing
   started from the stair's geometry, not left to the rhythm's phase alone. Stage F1's walker
   freezes in double support on treads 1 and 2 (docs/stairs.md).
+- the landing's first swings: the first `landing_swings` swings from the landing (the foot's
+  midpoint past the last riser) get the clearance pulse at lift-off, and before it, behind the
+  other foot on the landing: hip flexor += `landing_hip`, knee flexor += `landing_knee`, ankle
+  extensor += `landing_ankle`, with no support and no pelvis hold on that foot (on the level no
+  riser triggers the swing drive; stage F7's trailing foot drags its toe there, docs/stairs.md).
 - the approach regulation (a speed command to the stability controller): at each step forward
   while the COG is within `approach_lead` m before the first riser, the footfall that will land
   on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
