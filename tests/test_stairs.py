@@ -925,6 +925,24 @@ def test_landing_swings_drive_the_trailing_foot_on_the_landing_and_free_it_of_su
     assert X.feedback.tolist() == X0.feedback.tolist()  # the right, now behind: the second swing
     assert _place(P, S, X, io, L)[3] == pytest.approx(-300.0 * short)  # supported again
 
+
+def test_landing_lift_scales_the_landing_swings_pulse_alone():
+    """landing_lift sets the clearance of the landing swings' pulse (absent: rise + margin); a
+    swing toward a riser keeps rise + margin."""
+    P, S, X, io, L = _place_block(landing_swings=1, landing_lift=0.1, hip_clearance=10.0,
+                                  knee_clearance=20.0, pulse=0.01, trail_delay=0.002)
+    assert P.landing_lift[0] == 0.1
+    assert _place_block()[0].landing_lift[0] == pytest.approx(0.17 + 0.05)
+    _on_landing(P, S, X, io, L)
+    X.on[1] = 0
+    _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(1.0) and X.feedback[8] == pytest.approx(2.0)
+    P, S, X = _block(landing_lift=0.1, hip_clearance=10.0, pulse=0.01)
+    _step(P, S, X)
+    X.on[1] = 0  # 0.75 m before the first riser: a riser's pulse
+    _step(P, S, X)
+    assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))
+
 def _sphere_at_riser(nested):
     """A 1 cm sphere (a toe) 3 cm below tread 1 at riser 2 of a stair built by
     environment.add_stairs: the normals of its contacts, pointing from the stair to it."""

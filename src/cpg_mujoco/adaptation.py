@@ -54,7 +54,8 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   started from the stair's geometry, not left to the rhythm's phase alone. Stage F1's walker
   freezes in double support on treads 1 and 2 (docs/stairs.md).
 - the landing's first swings: the first `landing_swings` swings from the landing (the foot's
-  midpoint past the last riser) get the clearance pulse at lift-off, and before it, behind the
+  midpoint past the last riser) get the clearance pulse at lift-off (scaled to `landing_lift`,
+  absent: rise + margin), and before it, behind the
   other foot on the landing: hip flexor += `landing_hip`, knee flexor += `landing_knee`, ankle
   extensor += `landing_ankle`, with no support and no pelvis hold on that foot (on the level no
   riser triggers the swing drive; stage F7's trailing foot drags its toe there, docs/stairs.md).
@@ -260,6 +261,8 @@ SCHEMA = {
         "landing_hip": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "landing_knee": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "landing_ankle": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        # the clearance those swings' pulse is scaled to (absent: rise + margin, as a riser's)
+        "landing_lift": _f(0.0, 0.5, "m", default=None, optional=True),
         "mode_flexor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
         "mode_extensor": {j: _f(-20.0, 20.0, "", default=0.0) for j in JOINT_TYPES},
     }),
@@ -343,6 +346,7 @@ class PARAMS(NamedTuple):
     landing_hip: np.ndarray  # drive
     landing_knee: np.ndarray  # drive
     landing_ankle: np.ndarray  # drive (ankle extensor)
+    landing_lift: np.ndarray  # m, the clearance of the landing swings' pulse
     leg_geometry: np.ndarray  # (3, 2) x, z of the hip in the pelvis frame, the knee in the
     # thigh's, the ankle in the shank's (the model's body positions; both legs alike)
 
@@ -381,7 +385,9 @@ def pack(sc, body) -> PARAMS:
                   a["pelvis_pitch_damping"], a["pelvis_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
                   a["trail_hip"], a["trail_knee"], a["trail_ankle"], float(a["landing_swings"]),
-                  a["landing_hip"], a["landing_knee"], a["landing_ankle"], leg_geometry(body))
+                  a["landing_hip"], a["landing_knee"], a["landing_ankle"],
+                  st["rise"] + a["margin"] if a["landing_lift"] is None else a["landing_lift"],
+                  leg_geometry(body))
 
 
 def leg_geometry(body) -> np.ndarray:
@@ -576,7 +582,7 @@ def drive(i, P, S, X, dt):
                 top = S.adapt_top[i]
                 top[2] += 1.0
                 if top[2] <= P.landing_swings[i]:
-                    g[2] = 1.0
+                    g[2] = 2.0  # the pulse, for landing_lift
             g[3] = 0.0
             g[4] = math.inf
             g[6] = 0.0
@@ -599,9 +605,10 @@ def drive(i, P, S, X, dt):
             w = 1.0
             if P.pulse_bell[i] > 0.0:
                 w = math.sin(math.pi * g[1] / P.pulse[i]) ** 2
-            d[HIP_FLEX[leg]] += w * (P.hip_clearance[i] * c + P.step_gain[i] * g[3])
-            d[KNEE_FLEX[leg]] += w * P.knee_clearance[i] * c
-            d[ANKLE_FLEX[leg]] += w * P.ankle_clearance[i] * c
+            lift = c if g[2] == 1.0 else P.landing_lift[i]  # a riser ahead, or the landing
+            d[HIP_FLEX[leg]] += w * (P.hip_clearance[i] * lift + P.step_gain[i] * g[3])
+            d[KNEE_FLEX[leg]] += w * P.knee_clearance[i] * lift
+            d[ANKLE_FLEX[leg]] += w * P.ankle_clearance[i] * lift
         if not on:
             edge = next_riser(X.heel_x[leg], P.start_x[i], P.tread[i], P.count[i])
             if g[4] < P.start_x[i]:  # aimed before the first riser: only if its toe overshoots
