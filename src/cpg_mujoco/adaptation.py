@@ -55,10 +55,10 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   freezes in double support on treads 1 and 2 (docs/stairs.md).
 - the landing's first swings: the first `landing_swings` swings from the landing (the foot's
   midpoint past the last riser) get the clearance pulse at lift-off (scaled to `landing_lift`,
-  absent: rise + margin), and before it, behind the
-  other foot on the landing: hip flexor += `landing_hip`, knee flexor += `landing_knee`, ankle
-  extensor += `landing_ankle`, with no support and no pelvis hold on that foot (on the level no
-  riser triggers the swing drive; stage F7's trailing foot drags its toe there, docs/stairs.md).
+  absent: rise + margin), and before it, behind the other foot on the landing: hip flexor +=
+  `landing_hip`, knee flexor += `landing_knee`, ankle extensor += `landing_ankle`, with no
+  support and no pelvis hold on that foot (on the level no riser triggers the swing drive;
+  stage F7's trailing foot drags its toe there, docs/stairs.md).
 - the approach regulation (a speed command to the stability controller): at each step forward
   while the COG is within `approach_lead` m before the first riser, the footfall that will land
   on tread 1 is predicted from the foot just set down (midpoint m) and the latest step length s,
@@ -252,7 +252,7 @@ SCHEMA = {
         "trail_ankle": _f(-1e3, 1e3, "", default=0.0, optional=True),
         # the first level steps on the landing: the first `landing_swings` swings that start
         # from the landing (the foot's midpoint past the last riser) get the discrete movement
-        # (the clearance pulse, for rise + margin) and, before lift-off, while the other foot
+        # (the clearance pulse, for landing_lift) and, before lift-off, while the other foot
         # stands ahead on the landing, drive to the trailing leg's hip and knee flexors and ankle
         # extensor (landing_hip, landing_knee, landing_ankle), as the climb's swings get the
         # trail_* drive: no riser ahead triggers them there, and the climb's crouched, slow gait
@@ -457,9 +457,10 @@ def stands_on_stairs(on, heel_x, toe_x, start, end):
 @njit(cache=True)
 def trails_on_landing(on, heel_x, toe_x, legs, leg, top_riser, trail_delay, swings_done,
                       landing_swings):
-    """Whether foot `leg` (ground flags `on`, heel and toe x of both feet) stands on the landing (its midpoint past the last riser) behind the
-    other foot, which has stood there `trail_delay` s, before one of the landing's first
-    `landing_swings` swings (`swings_done` of them started so far)."""
+    """Whether foot `leg` (of both feet: ground flags `on`, heel and toe x) stands on the landing
+    (its midpoint past the last riser) behind the other foot, which has stood there
+    `trail_delay` s, before one of the landing's first `landing_swings` swings (`swings_done` of
+    them started so far)."""
     other = 1 - leg
     if on[leg] == 0 or on[other] == 0 or swings_done >= landing_swings:
         return False
