@@ -353,8 +353,8 @@ class PARAMS(NamedTuple):
 
 STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_top")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 7) per leg: was on
-# the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0/1), step
-# error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
+# the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0; 1: a
+# riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
 # was last caught at a nosing (s; inf: never), the swing foot over its target tread (0/1,
 # `place`); adapt_step: the latest measured step length (m, 0 before the first); adapt_mode:
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
@@ -756,16 +756,16 @@ def place(i, io, L, P, S, X):
     top_riser = last_riser(start, tread, count)
     end = top_riser + tread  # the support and the pelvis hold act up to here
     legs = S.adapt_leg[i]
+    # a trailing foot on the landing, before one of its first swings: no pelvis hold, no support
+    pre_swing = (trails_on_landing(X.on, X.heel_x, X.toe_x, legs, 0, top_riser,
+                                   P.trail_delay[i], S.adapt_top[i, 2], P.landing_swings[i]),
+                 trails_on_landing(X.on, X.heel_x, X.toe_x, legs, 1, top_riser,
+                                   P.trail_delay[i], S.adapt_top[i, 2], P.landing_swings[i]))
     if kt != 0.0 or bt != 0.0:  # the stance hips on a tread hold the pelvis's pitch
-        right = stands_on_stairs(X.on[0], X.heel_x[0], X.toe_x[0], start, end)
-        left = stands_on_stairs(X.on[1], X.heel_x[1], X.toe_x[1], start, end)
-        for leg in range(2):  # a trailing foot on the landing holds no pelvis
-            if trails_on_landing(X.on, X.heel_x, X.toe_x, legs, leg, top_riser,
-                                 P.trail_delay[i], S.adapt_top[i, 2], P.landing_swings[i]):
-                if leg == 0:
-                    right = 0
-                else:
-                    left = 0
+        right = 0 if pre_swing[0] else stands_on_stairs(X.on[0], X.heel_x[0], X.toe_x[0],
+                                                        start, end)
+        left = 0 if pre_swing[1] else stands_on_stairs(X.on[1], X.heel_x[1], X.toe_x[1],
+                                                       start, end)
         if right + left > 0:
             t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / (
                 right + left)
@@ -777,11 +777,7 @@ def place(i, io, L, P, S, X):
         low = min(X.heel_z[leg], X.toe_z[leg])
         if X.on[leg] != 0:
             on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
-            if on_stairs and trails_on_landing(X.on, X.heel_x, X.toe_x, legs, leg, top_riser,
-                                               P.trail_delay[i], S.adapt_top[i, 2],
-                                               P.landing_swings[i]):
-                on_stairs = 0  # a trailing foot on the landing: no support
-            if (ks != 0.0 or hs != 0.0) and on_stairs:
+            if (ks != 0.0 or hs != 0.0) and on_stairs and not pre_swing[leg]:
                 short = P.support_height[i] - (X.cog_z[0] - low)
                 if short > 0.0:
                     row[3 + leg] -= ks * short
