@@ -286,6 +286,19 @@ def test_treads_stood_on_and_bridging_stances_are_scored():
     assert score(placed, dict(on, placement_error=0.1)) == pytest.approx(plain - 2.0)
 
 
+def test_a_run_to_the_finish_line_scores_as_one_that_walked_the_whole_time():
+    """A candidate that reached simulation.finish_x at 8 s of a 10 s objective scores as one that
+    walked the 10 s: the time term and the distance cap count T, not the 8 s it ran."""
+    from cpg_mujoco.objective import Objective, score
+
+    obj = Objective(duration=10.0, time=2.0, fall_bonus=5.0)
+    on = dict(distance=3.0, duration=8.0, fell=False, diverged=False, speed=0.5, upright=0.1,
+              stride_cv=0.1, stance=0.6, strides=6)
+    walked_on = dict(on, duration=10.0)
+    assert score(obj, dict(on, finished=True)) == pytest.approx(score(obj, walked_on))
+    assert score(obj, dict(on, finished=True)) > score(obj, on)
+
+
 def test_flight_charges_the_time_with_neither_foot_on_the_ground():
     """objective.flight: - w * the fraction of the time after tau_s_skip in the global state
     FLIGHT (eq. 3); a run recorded only before tau_s_skip counts 1; unweighted, not measured."""

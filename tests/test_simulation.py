@@ -114,6 +114,33 @@ def test_a_trunk_tilted_beyond_fall_trunk_tilt_is_a_fall(flat):
     assert _run(sc.with_overrides({"fall.trunk_tilt": 70.0}), 0.01).outcome().cause is None
 
 
+def test_a_run_ends_at_its_finish_line_as_a_walk(flat):
+    # The COG passes 0.1 m beyond its start before the fixture's start falls (0.36 s): the run
+    # stops at the first recorded sample past the line, a walk (no fall, no cause), and up to
+    # there it is the run without a line.
+    free = _run(flat, 0.3)
+    ref = free.trajectory()
+    line = float(ref["cog"][0, 0]) + 0.1
+    sim = _run(flat.with_overrides({"simulation.finish_x": line}), 0.3)
+    out, tr = sim.outcome(), sim.trajectory()
+    assert not out.fell and out.cause is None and out.time is None
+    x = tr["cog"][:, 0]
+    assert x[-1] >= line and (x[:-1] < line).all()
+    assert out.finished == pytest.approx(tr["time"][-1]) and out.finished < 0.3
+    n = len(tr["time"])
+    assert n < len(ref["time"])
+    for k in tr:
+        assert np.array_equal(tr[k], ref[k][:n], equal_nan=True), k
+    assert free.outcome().finished is None
+
+
+def test_a_fall_before_the_finish_line_is_a_fall(flat):
+    sc = flat.with_overrides({"initial.pelvis_pitch": 45.0, "initial.velocity_x": 0.0,
+                              "simulation.finish_x": 100.0})
+    out = _run(sc, 3.0).outcome()
+    assert out.fell and out.finished is None
+
+
 def test_divergence_is_reported_not_returned_as_data(flat):
     w = (np.array(flat["neurons.weights"]) * 0 + 50.0).tolist()  # runaway excitation
     sc = flat.with_overrides({"neurons.weights": w})

@@ -70,6 +70,7 @@ def gait_metrics(traj: dict, outcome, skip: float = 0.0) -> dict:
         "fall_distance": distance if outcome.cause else None,
         "fall_cause": outcome.cause,
         "fall_detail": outcome.detail,
+        "finish_time": outcome.finished,  # s, the COG at simulation.finish_x (None: not there)
         "mean_speed": distance / duration if duration > 0 else None,
         "strides": int(max(len(rs) - 1, 0)),
         "stride_period": None,

@@ -135,6 +135,9 @@ def _run(args) -> int:
     status = (f"fell at {m['fall_time']:.2f} s after {m['distance']:.2f} m: {m['fall_cause']}"
               + (f" ({m['fall_detail']})" if m["fall_detail"] else "")
               if m["fell"] else f"walked {m['distance']:.2f} m in {m['duration']:.1f} s")
+    if m["finish_time"] is not None:
+        status = (f"finished: walked {m['distance']:.2f} m in {m['finish_time']:.2f} s to "
+                  f"simulation.finish_x = {sc['simulation.finish_x']:g} m")
     speed = f", mean speed {m['mean_speed']:.2f} m/s" if m["mean_speed"] is not None else ""
     print(f"{sc['meta.name']}: {status}{speed}; bundle in {args.out}")
     return 0
@@ -303,7 +306,7 @@ def _report_gait(sc, traj, metrics, run) -> None:
 
     body = build_model(sc)
     outcome = Outcome(metrics["fell"], metrics["fall_cause"], metrics["fall_time"],
-                      metrics["fall_detail"])
+                      metrics["fall_detail"], metrics.get("finish_time"))
     m = run_metrics(sc, body, traj, outcome)
     net = m["rhythm_generator"]
     ratio = net["walking_to_intrinsic_period"]
@@ -394,8 +397,11 @@ def _starts(args) -> int:
                              first_seed=args.first_seed)
         res.append(r)
         on = f" on a rise of {args.rise:g} m" if args.rise is not None else ""
-        print(f"{r['scenario']}{on}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s "
-              f"(sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
+        finish = ("" if sc.data["simulation"].get("finish_x") is None else
+                  f" or to simulation.finish_x = {sc['simulation.finish_x']:g} m "
+                  f"({r['finished']} of them)")
+        print(f"{r['scenario']}{on}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s"
+              f"{finish} (sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")
         if "climbed" in r:
             print(f"  stairs: {r['climbed']}/{r['n']} climbed every step and walked "
                   f"{LANDING_WALK:g} m on the landing with no bad landing on them "

@@ -39,13 +39,14 @@ def _walk(sim: Simulation, i: int) -> dict:
     out, tr = sim.outcome(i), sim.trajectory(i)
     dist = float(tr["cog"][-1, 0] - tr["cog"][0, 0]) if len(tr["time"]) else 0.0
     return {"walked": out.cause is None, "fall_time": out.time, "cause": out.cause,
-            "distance": dist}
+            "distance": dist, "finish_time": out.finished}
 
 
 def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: float | None = None,
                      first_seed: int = 0) -> dict:
     """Run n starts with independent normal perturbations (std sigma rad) of the initial pelvis
-    pitch and joint angles, as one batch; count how many walk the whole duration. On stairs also
+    pitch and joint angles, as one batch; count how many walk the whole duration (or reach the
+    scenario's finish line, simulation.finish_x, before its end: finish_time). On stairs also
     how many reach the landing and walk LANDING_WALK m on it (the COG that far past the last
     riser; the whole landing where it is shorter) before a fall, if any (walked_landing), and how
     many of those did it with no bad landing on the stair and its landing (climbed; a strike past
@@ -64,7 +65,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
         tr = sim.trajectory(i)
         row = _walk(sim, i)
         run = {"seed": seed, "walked_full_duration": row["walked"], "fall_time": row["fall_time"],
-               "cause": row["cause"], "distance": row["distance"]}
+               "cause": row["cause"], "distance": row["distance"],
+               "finish_time": row["finish_time"]}
         if sc["ground.terrain"] == "stairs":
             st = stairs.metrics(tr, sim.bodies[i], sc) if len(tr["time"]) else None
             on_top = bool(st and st["reached_landing"] and st["landing_walked"]
@@ -83,6 +85,7 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     walked = sum(r["walked_full_duration"] for r in runs)
     res = {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
            "sigma_rad": sigma, "duration": duration, "walked": walked,
+           "finished": sum(r["finish_time"] is not None for r in runs),
            "fraction_walked": walked / n,
            "median_distance": float(np.median([r["distance"] for r in runs])), "runs": runs}
     if sc["ground.terrain"] == "stairs":

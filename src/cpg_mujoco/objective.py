@@ -12,7 +12,8 @@ A candidate's score (higher is better; the search minimises its negative):
           - w_stance * |stance fraction - target_stance| * (t_walked / T)
           + w_fall_bonus * (1 if it did not fall)
 
-d is the COG distance walked before a fall (or in T), v its mean speed. The stance term tells
+d is the COG distance walked before a fall (or in T), v its mean speed; a run that reaches the
+scenario's finish line (simulation.finish_x) is scored with t_walked = T, as one that walked on. The stance term tells
 walking (stance ~60% of the stride, Perry & Burnfield 2010) from running (stance < 50%). Distance counts only up to
 `speed_cap` m/s, so a dive or a slide cannot outscore a walk; the time term rewards staying up. With `pair = true` each
 candidate also runs with the stability controller off; that run's distance d_off is pushed into
@@ -275,6 +276,7 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
     else:
         upright = math.pi
     terms = dict(distance=m["distance"], duration=m["duration"], fell=m["fell"] or m["diverged"],
+                 finished=m["finish_time"] is not None,
                  diverged=m["diverged"], speed=m["mean_speed"] or 0.0, upright=upright,
                  stride_cv=m["stride_period_cv"] if m["stride_period_cv"] is not None else 1.0,
                  stance=m["stance_fraction"] if m["stance_fraction"] is not None else 0.0,
@@ -333,9 +335,11 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
     """Score of a candidate from its walk terms (and those of its no-controller run)."""
     if on["diverged"]:
         return -1e3
-    frac = min(on["duration"] / obj.duration, 1.0)
-    s = obj.distance * min(on["distance"], obj.speed_cap * on["duration"])
-    s += obj.time * on["duration"]
+    # a run that reached the scenario's finish line (simulation.finish_x) walked the whole time
+    t = obj.duration if on.get("finished") else on["duration"]
+    frac = min(t / obj.duration, 1.0)
+    s = obj.distance * min(on["distance"], obj.speed_cap * t)
+    s += obj.time * t
     s -= frac * (obj.speed * abs(on["speed"] - obj.target_speed) + obj.upright * on["upright"]
                  + obj.regularity * on["stride_cv"]
                  + obj.stance * abs(on["stance"] - obj.target_stance))

@@ -328,4 +328,6 @@ def _summary(m: dict) -> str:
         return f"DIVERGED at {m['fall_time']:.2f} s"
     if m["fell"]:
         return f"fell at {m['fall_time']:.2f} s after {m['distance']:.2f} m ({m['fall_cause']})"
+    if m.get("finish_time") is not None:
+        return f"finished: walked {m['distance']:.2f} m in {m['finish_time']:.2f} s"
     return f"walked {m['distance']:.2f} m in {m['duration']:.1f} s"

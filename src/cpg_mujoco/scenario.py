@@ -48,6 +48,9 @@ _HEAD: dict[str, Any] = {  # the run's own tables, before the blocks'
         "integrator": Spec("choice", choices=("Euler", "implicitfast", "implicit", "RK4")),
         "seed": Spec("int", 0, 2**31 - 1),
         "initial_perturbation": _f(0.0, 0.5, "rad"),
+        # a finish line: the run ends, walked and not fallen, once the COG's x reaches it (the
+        # stair's landing end: docs/stairs.md); absent: the run lasts its duration
+        "finish_x": _f(-1e4, 1e4, "m", default=None, optional=True),
     },
 }
 _TAIL: dict[str, Any] = {  # and after them

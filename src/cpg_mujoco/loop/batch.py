@@ -30,7 +30,7 @@ from .. import stability
 from ..body import FALL_SENSORS, POINTS, SA_COG, Body, build_model, initial_state
 from ..scenario import Scenario, ScenarioError
 from . import blocks, mujoco_api, records, sensing, trajectory
-from .checks import CAUSES, DIVERGED, FELL_CONTACT, RUNNING, divergence_detail
+from .checks import CAUSES, DIVERGED, FELL_CONTACT, FINISHED, RUNNING, divergence_detail
 from .step import advance
 
 
@@ -56,6 +56,7 @@ class Outcome:
     cause: str | None
     time: float | None  # s, at the fall or divergence
     detail: str | None = None
+    finished: float | None = None  # s, when the COG reached simulation.finish_x (not a fall)
 
 
 def _views(datas):
@@ -311,6 +312,8 @@ class Simulation:
         if st == RUNNING:
             return Outcome(False, None, None)
         t = float(self.state.fall_step[i] * self.dt)
+        if st == FINISHED:
+            return Outcome(False, None, None, finished=t)
         detail = None
         if st == FELL_CONTACT:
             detail = FALL_SENSORS[int(self.state.detail[i])].removeprefix("touch_")

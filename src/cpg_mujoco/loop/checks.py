@@ -1,5 +1,6 @@
-"""Falls and divergence: how a simulation stops, as a block of the step loop with parameters
-[fall] and [divergence] and the loop's own state (step count, status and why).
+"""Falls, divergence and the finish: how a simulation stops, as a block of the step loop with
+parameters [fall], [divergence] and simulation.finish_x, and the loop's own state (step count,
+status and why).
 
 Divergence bounds are states no human body reaches (docs/model.md "Falls and divergence"): beyond
 one, the run ends as "diverged" (a numerical blow-up), not as a fall."""
@@ -15,10 +16,11 @@ from .._kernel import kernel
 from .. import ground
 from ..body import FALL_SENSORS, SA_FALL
 
-RUNNING, FELL_LOW, FELL_CONTACT, DIVERGED, FELL_TILT = 0, 1, 2, 3, 4
+RUNNING, FELL_LOW, FELL_CONTACT, DIVERGED, FELL_TILT, FINISHED = 0, 1, 2, 3, 4, 5
 CAUSES = {RUNNING: None, FELL_LOW: "pelvis below fall.pelvis_height",
           FELL_CONTACT: "ground contact by a segment other than the feet",
-          DIVERGED: "diverged", FELL_TILT: "HAT tilted beyond fall.trunk_tilt"}
+          DIVERGED: "diverged", FELL_TILT: "HAT tilted beyond fall.trunk_tilt",
+          FINISHED: None}  # FINISHED: the COG past simulation.finish_x, a walk, not a fall
 
 # What a DIVERGED status's detail code means: code = kind * 16 + index (dof, neuron).
 DIV_NONFINITE, DIV_JOINT_SPEED, DIV_COG_SPEED, DIV_NEURON_U, DIV_NEURON_V = range(5)
@@ -37,18 +39,26 @@ class PARAMS(NamedTuple):
     joint_speed: np.ndarray  # rad/s, any rotational dof
     cog_speed: np.ndarray  # m/s
     neuron_state: np.ndarray  # |u|, |v|
+    finish_x: np.ndarray  # m, the COG's x that ends the run as finished (inf: none)
 
 
 STATE = ("step", "status", "detail", "fall_step", "diverged_value")
-# step: int steps taken; status: RUNNING / FELL_* / DIVERGED; detail: which fall sensor or
-# divergence code; fall_step: int step of the fall (-1 while running); diverged_value: the value
-# that broke a divergence bound
+# step: int steps taken; status: RUNNING / FELL_* / DIVERGED / FINISHED; detail: which fall
+# sensor or divergence code; fall_step: int step at which the run stopped (a fall, a divergence or
+# the finish; -1 while running); diverged_value: the value that broke a divergence bound
 
 
 def pack(sc, body) -> PARAMS:
     return PARAMS(sc["fall.pelvis_height"], math.radians(sc["fall.trunk_tilt"]),
                   sc["divergence.joint_speed"], sc["divergence.cog_speed"],
-                  sc["divergence.neuron_state"])
+                  sc["divergence.neuron_state"],
+                  finish_x(sc))
+
+
+def finish_x(sc) -> float:
+    """The scenario's finish line simulation.finish_x (m), inf where it has none."""
+    x = sc.data["simulation"].get("finish_x")
+    return math.inf if x is None else float(x)
 
 
 def initial(sc) -> dict:
@@ -58,7 +68,8 @@ def initial(sc) -> dict:
 
 @kernel
 def check(i, io, L, P, S, X):
-    """(status, detail) of simulation i at its current state."""
+    """(status, detail) of simulation i at its current state: a fall (or divergence) before the
+    finish, when both come at one step."""
     lim = P.limits
     u, v, qpos, qvel = S.u, S.v, io.qpos, io.qvel
     finite = True
@@ -92,6 +103,8 @@ def check(i, io, L, P, S, X):
     for k in range(len(FALL_SENSORS)):
         if io.sens[L.sadr[SA_FALL + k]] > 0.0:
             return FELL_CONTACT, k
+    if X.cog_x[0] >= lim.finish_x[i]:
+        return FINISHED, 0
     return RUNNING, 0
 
 

@@ -32,7 +32,7 @@ from .mujoco_api import float_array, mj_step1, mj_step2
 from .sensing import Io, sense, signals
 from .trajectory import record
 
-RUNNING = checks.RUNNING
+RUNNING, FINISHED = checks.RUNNING, checks.FINISHED
 
 
 @kernel
@@ -65,7 +65,10 @@ def controller_step(i, io, L, P, S, X, R, record_on, dt):
     caller's own model) has sensed: control, record (every R.every steps), then the state update.
     Returns False, with the status set, if the simulation fell or diverged (it then stops here)."""
     st, which = control(i, io, L, P, S, X, dt)
-    if record_on and S.step[i] % R.every == 0:
+    sample = record_on and S.step[i] % R.every == 0
+    if st == FINISHED and record_on and not sample:
+        st = RUNNING  # the finish waits for a recorded step: the record ends past the line
+    if sample:
         record(i, io, L, S, R)
     if st != RUNNING:
         S.status[i] = st
