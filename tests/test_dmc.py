@@ -31,6 +31,21 @@ class NoStabilityConformance(WalkConformance):
         return dmc.load("walk_no_stability", task_kwargs={"random": 1}, time_limit=0.5)
 
 
+def test_a_finish_ends_the_episode_with_discount_one_a_fall_with_zero():
+    from cpg_mujoco.loop import FELL_LOW, FINISHED
+
+    env = dmc.load("walk", task_kwargs={"random": 0}, time_limit=0.5)
+    env.reset()
+    physics, task = env.physics, env.task
+    assert task.get_termination(physics) is None
+    physics.sim.state.status[0] = FINISHED
+    assert not physics.fallen() and task.get_termination(physics) == 1.0
+    assert task.get_reward(physics) > 0.0
+    physics.sim.state.status[0] = FELL_LOW
+    assert physics.fallen() and task.get_termination(physics) == 0.0
+    assert task.get_reward(physics) == 0.0
+
+
 def test_all_tasks_and_stairs_outside_them():
     assert dmc.ALL_TASKS == ("walk", "walk_no_stability")
     assert set(dmc.ALL_TASKS) < set(dmc.TASKS) and "stairs" in dmc.TASKS

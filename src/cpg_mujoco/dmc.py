@@ -24,7 +24,8 @@ posture get independent normal perturbations of standard deviation `sigma` rad (
 default 0.02), drawn from the task's random state (task_kwargs["random"]: a seed or a
 RandomState), so episodes differ and a seed reproduces them; sigma = 0 gives the scenario's posture.
 
-Reward, in [0, 1] per step (0 after a fall, which ends the episode with discount 0):
+Reward, in [0, 1] per step (0 after a fall, which ends the episode with discount 0; a scenario's
+finish line, simulation.finish_x, ends it with discount 1):
 
     reward = upright * effort * (1 + 5 * speed) / 6     (dm_control's suite/walker.py form)
     upright = tolerance(pelvis height, bounds=(fall height + 0.25 m, inf), margin=0.25)
@@ -65,7 +66,7 @@ from dm_env import specs
 from . import resources, scenario as scenario_mod
 from .body import build_model
 from .scenario import JOINTS
-from .loop import RUNNING, Simulation
+from .loop import FINISHED, RUNNING, Simulation
 from .loop.trajectory import QPOS
 
 SCENARIOS = resources.SCENARIOS  # the shipped scenarios, installed or in a checkout
@@ -127,7 +128,11 @@ class Physics(mujoco.Physics):
         return g
 
     def fallen(self) -> bool:
-        return bool(self.sim.state.status[0] != RUNNING)
+        return bool(self.sim.state.status[0] not in (RUNNING, FINISHED))
+
+    def finished(self) -> bool:
+        """The COG reached the scenario's finish line (simulation.finish_x): the task is done."""
+        return bool(self.sim.state.status[0] == FINISHED)
 
 
 class CPGWalk(base.Task):
@@ -189,6 +194,8 @@ class CPGWalk(base.Task):
     def get_termination(self, physics):
         if physics.fallen():
             return 0.0
+        if physics.finished():  # the walk is done, not failed: the episode ends with discount 1
+            return 1.0
         return None
 
 

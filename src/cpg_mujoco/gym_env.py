@@ -10,8 +10,8 @@ before this still fixes the backend too early, as for any MuJoCo program.)
 
 Ids: CPGWalk-v0, CPGWalkNoStability-v0 (dmc.ALL_TASKS) and CPGStairs-v0 (falls, see dmc).
 Observation: the dm_control observation dict flattened in its order into one float64 vector;
-action: Box(-1, 1, (8,), float32), the normalised dm_control action. terminated on a fall,
-truncated at the time limit (1000 control steps by default). reset(seed=s) reseeds the task's
+action: Box(-1, 1, (8,), float32), the normalised dm_control action. terminated on a fall (or
+at a scenario's finish line, simulation.finish_x), truncated at the time limit (1000 control steps by default). reset(seed=s) reseeds the task's
 random state (the initial posture perturbation). render() (rgb_array) is camera 0, the tracking
 side view. Keyword arguments of gymnasium.make: task_kwargs, environment_kwargs, width, height.
 """
@@ -66,7 +66,8 @@ class CPGWalkEnv(gymnasium.Env):
 
     def step(self, action):
         ts = self._env.step(np.asarray(action, np.float64))
-        terminated = bool(ts.last() and ts.discount == 0.0)
+        # a fall (discount 0) or the finish line (simulation.finish_x) end the task; else the limit
+        terminated = bool(ts.last() and (ts.discount == 0.0 or self._env.physics.finished()))
         truncated = bool(ts.last() and not terminated)
         return self._flat(ts.observation), float(ts.reward), terminated, truncated, {}
 
