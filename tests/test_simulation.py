@@ -134,6 +134,18 @@ def test_a_run_ends_at_its_finish_line_as_a_walk(flat):
     assert free.outcome().finished is None
 
 
+def test_a_forward_prediction_runs_on_past_the_finish_line(flat):
+    # the "forward_model" copy of a simulation predicts its whole horizon, line or not
+    sim = Simulation(flat.with_overrides({"simulation.finish_x": -100.0}))
+    fork = sim.fork(0)
+    start = int(fork.state.step[0])
+    fork.advance(200)
+    assert int(fork.state.step[0]) - start == 200
+    assert fork.state.status[0] == simulation.RUNNING
+    sim.advance(1)
+    assert sim.state.status[0] == simulation.FINISHED
+
+
 def test_a_fall_before_the_finish_line_is_a_fall(flat):
     sc = flat.with_overrides({"initial.pelvis_pitch": 45.0, "initial.velocity_x": 0.0,
                               "simulation.finish_x": 100.0})

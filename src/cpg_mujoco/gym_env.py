@@ -11,9 +11,10 @@ before this still fixes the backend too early, as for any MuJoCo program.)
 Ids: CPGWalk-v0, CPGWalkNoStability-v0 (dmc.ALL_TASKS) and CPGStairs-v0 (falls, see dmc).
 Observation: the dm_control observation dict flattened in its order into one float64 vector;
 action: Box(-1, 1, (8,), float32), the normalised dm_control action. terminated on a fall (or
-at a scenario's finish line, simulation.finish_x), truncated at the time limit (1000 control steps by default). reset(seed=s) reseeds the task's
-random state (the initial posture perturbation). render() (rgb_array) is camera 0, the tracking
-side view. Keyword arguments of gymnasium.make: task_kwargs, environment_kwargs, width, height.
+at a scenario's finish line, simulation.finish_x), truncated at the time limit (1000 control
+steps by default). reset(seed=s) reseeds the task's random state (the initial posture
+perturbation). render() (rgb_array) is camera 0, the tracking side view. Keyword arguments of
+gymnasium.make: task_kwargs, environment_kwargs, width, height.
 """
 
 from __future__ import annotations

@@ -21,6 +21,6 @@ from .trajectory import (FIELDS, MEMORY_LIMIT_ENV, MemoryLimitError, Recording, 
                          memory_limit, recording_bytes)
 
 __all__ = ["Simulation", "Outcome", "BLOCKS", "Params", "State", "pack", "CAUSES", "RUNNING",
-           "FELL_LOW", "FELL_CONTACT", "DIVERGED", "FELL_TILT", "FINISHED", "advance", "controller_step",
-           "FIELDS", "MEMORY_LIMIT_ENV", "MemoryLimitError", "Recording", "check_memory",
+           "FELL_LOW", "FELL_CONTACT", "DIVERGED", "FELL_TILT", "FINISHED", "advance",
+           "controller_step", "FIELDS", "MEMORY_LIMIT_ENV", "MemoryLimitError", "Recording", "check_memory",
            "memory_limit", "recording_bytes"]

@@ -136,6 +136,7 @@ class _Fork:
         mujoco.mj_copyData(self.data, m, sim.datas[i])
         self.state = records.take(sim.state, i)
         self.params = records.take(sim.params, i)
+        self.params.limits.finish_x[0] = math.inf  # a prediction runs on past the finish line
         self._m_addr, self._layout, self._dt = sim._m_addr[i:i + 1], sim.layout, sim.dt
         self._views = _views([self.data])
 
