@@ -213,6 +213,24 @@ def test_several_starts_score_the_mean_over_perturbed_starts(flat):
     assert s == pytest.approx(np.mean(singles))
 
 
+def test_a_list_of_start_sigmas_is_taken_in_turn(flat):
+    """start_sigma = [0.01, 0.05]: starts 0 and 2 at 0.01 rad, 1 and 3 at 0.05 (seeds 0-3)."""
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import Objective, start_sigmas
+
+    obj = Objective.from_table({"duration": 0.2, "starts": 4, "start_sigma": [0.01, 0.05]})
+    assert start_sigmas(obj, 4) == [0.01, 0.05, 0.01, 0.05]
+    (s, _), = evaluate_chunk([flat], obj)
+    singles = []
+    for seed, sigma in enumerate((0.01, 0.05, 0.01, 0.05)):
+        sc = flat.with_overrides({"simulation.initial_perturbation": sigma, "simulation.seed": seed})
+        singles.append(evaluate_chunk([sc], Objective(duration=0.2))[0][0])
+    assert s == pytest.approx(np.mean(singles))
+    for bad in ([], [0.01, 0.9], [0.01, "x"]):
+        with pytest.raises(ValueError, match="objective.start_sigma"):
+            Objective.from_table({"start_sigma": bad})
+
+
 def test_start_seed_moves_the_searched_starts(flat):
     """start_seed = 7 evaluates seeds 7 and 8, not 0 and 1 (those `cpg-walk starts` judges on)."""
     from cpg_mujoco.identification import evaluate_chunk

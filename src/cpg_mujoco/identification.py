@@ -45,8 +45,8 @@ import numpy as np
 from . import scenario as scenario_mod
 from ._proc import worker_init
 from .environment import single_step
-from .objective import (Objective, score, set_speed_overrides, stair_rise_overrides, step_rises,
-                        walk_terms)
+from .objective import (Objective, score, set_speed_overrides, start_sigmas, stair_rise_overrides,
+                        step_rises, walk_terms)
 from .rhythm import scenario_behaviour
 
 REJECTED = -1e3  # score of a candidate that breaks the model's meaning (objective.require_oscillation)
@@ -207,10 +207,10 @@ def load_search(path: str | Path, overrides: dict | None = None) -> SearchConfig
     if engine not in ("local", "dask"):
         raise scenario_mod.ScenarioError(f"search.engine: {engine!r} is not allowed; allowed: 'local', 'dask'")
     validate_starts = need("validate_starts", int, 0, 1000, 0)
-    if validate_starts == 1 or (validate_starts and objective.start_sigma <= 0):
+    if validate_starts == 1 or (validate_starts and min(start_sigmas(objective)) <= 0):
         raise scenario_mod.ScenarioError(
             f"search.validate_starts: {validate_starts!r} is not allowed; allowed: 0 (off) or "
-            "[2, 1000] perturbed starts, with objective.start_sigma > 0")
+            "[2, 1000] perturbed starts, with objective.start_sigma > 0 (every entry of a list)")
     validate_seed = need("validate_seed", int, 0, 2**31 - 1, objective.start_seed + objective.starts)
     return SearchConfig(
         path=path, base=base, parameters=params, objective=objective,
@@ -258,8 +258,11 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
     for c in kept:
         sc = scenarios[c]
         if k > 1:
-            sc = sc.with_overrides({"simulation.initial_perturbation": objective.start_sigma})
-        runs += [sc] * k
+            perturbed = {sigma: sc.with_overrides({"simulation.initial_perturbation": sigma})
+                         for sigma in set(start_sigmas(objective, k))}
+            runs += [perturbed[sigma] for sigma in start_sigmas(objective, k)]
+        else:
+            runs.append(sc)
         seeds += (list(range(objective.start_seed, objective.start_seed + k)) if k > 1
                   else [sc["simulation.seed"]])
     n_on = len(runs)

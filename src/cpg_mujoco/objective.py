@@ -24,8 +24,9 @@ the controller, and not falling, used to pay nothing (stage F's first generation
 Penalties are scaled by the fraction of T walked so a quick fall cannot buy a good score by
 avoiding them.
 
-With `starts = K` > 1 every candidate walks from K starts, perturbed with `start_sigma` rad
-(seeds start_seed..start_seed+K-1; `cpg-walk starts` uses 0..N-1, so a start_seed of 1000 keeps
+With `starts = K` > 1 every candidate walks from K starts, perturbed with `start_sigma` rad (or,
+with a list of sigmas, start j with entry j mod its length: a walker judged at two perturbation
+sizes is searched at both) (seeds start_seed..start_seed+K-1; `cpg-walk starts` uses 0..N-1, so a start_seed of 1000 keeps
 the search's starts apart from the ones a gait is judged on), and its score is the mean over them:
 the search then prefers gaits with a basin of attraction over lucky single walks.
 
@@ -149,7 +150,7 @@ class Objective:
     off_distance_max: float = 15.0
     off: float = 1.0
     starts: int = 1
-    start_sigma: float = 0.0
+    start_sigma: float | tuple = 0.0  # rad, or a tuple the starts take in turn (start_sigmas)
     start_seed: int = 0
     fine_timestep: float = 0.0
     step_rise: float | tuple = 0.0  # m, or a tuple of heights (from_table turns a list into one)
@@ -188,7 +189,8 @@ class Objective:
         if unknown:
             raise ValueError(f"objective.{unknown[0]}: unknown key; allowed: {', '.join(sorted(known))}")
         table = dict(table)
-        for name in ("step_rise", "inclines", "set_speeds", "stair_rises"):  # lists of a TOML file become tuples (hashable)
+        for name in ("step_rise", "inclines", "set_speeds", "stair_rises",
+                     "start_sigma"):  # lists of a TOML file become tuples (hashable)
             if isinstance(table.get(name), list):
                 table[name] = tuple(table[name])
         for v in _as_tuple(table.get("step_rise", 0.0)):
@@ -198,6 +200,12 @@ class Objective:
         _check_list(table, "inclines", -15.0, 15.0, "a list of angles in [-15, 15] deg")
         _check_list(table, "set_speeds", 0.2, 2.0, "a list of speeds in [0.2, 2] m/s")
         _check_list(table, "stair_rises", 0.005, 0.3, "a list of rises in [0.005, 0.3] m")
+        if isinstance(table.get("start_sigma"), tuple):
+            _check_list(table, "start_sigma", 0.0, 0.5,
+                        "a number >= 0 or a list of sigmas in [0, 0.5] rad, at least one")
+            if not table["start_sigma"]:
+                raise ValueError("objective.start_sigma: [] is out of range; allowed: a number "
+                                 ">= 0 or a list of sigmas in [0, 0.5] rad, at least one")
         obj = cls(**table)
         for flag in ("pair", "require_oscillation"):
             if not isinstance(getattr(obj, flag), bool):
@@ -208,8 +216,11 @@ class Objective:
                 or not 0 <= obj.start_seed < 2**31):
             raise ValueError(f"objective.start_seed: {obj.start_seed!r} is out of range; allowed: an "
                              "integer in [0, 2**31)")
-        for name in known - {"pair", "starts", "start_seed", "require_oscillation", "step_rise",
-                             "inclines", "set_speeds", "stair_rises"}:
+        skip = {"pair", "starts", "start_seed", "require_oscillation", "step_rise", "inclines",
+                "set_speeds", "stair_rises"}
+        if isinstance(obj.start_sigma, tuple):
+            skip.add("start_sigma")
+        for name in known - skip:
             v = getattr(obj, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"objective.{name}: {v!r} is out of range; allowed: a number >= 0")
@@ -255,6 +266,15 @@ def stair_rise_overrides(sc, rise: float) -> dict:
         raise ValueError("objective.stair_rises: the scenario's ground.terrain is "
                          f"{sc['ground.terrain']!r}; allowed only on \"stairs\"")
     return {"ground.stairs.rise": float(rise)}
+
+
+def start_sigmas(obj: Objective, k: int | None = None) -> list:
+    """The perturbation (rad) of each of k starts: objective.start_sigma, or its list taken in
+    turn (start j gets entry j mod the list's length); k None: the distinct entries, in order."""
+    sigmas = _as_tuple(obj.start_sigma)
+    if k is None:
+        return [float(v) for v in sigmas]
+    return [float(sigmas[j % len(sigmas)]) for j in range(k)]
 
 
 def step_rises(obj: Objective) -> tuple:
