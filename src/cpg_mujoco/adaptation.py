@@ -354,9 +354,10 @@ class PARAMS(NamedTuple):
 STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_top")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 7) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0; 1: a
-# riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target (x of the foot midpoint, m; inf: none), time since its toe
-# was last caught at a nosing (s; inf: never), the swing foot over its target tread (0/1,
-# `place`); adapt_step: the latest measured step length (m, 0 before the first); adapt_mode:
+# riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target
+# (x of the foot midpoint, m; inf: none), time since its toe was last caught at a nosing (s;
+# inf: never), the swing foot over its target tread (0/1, `place`); adapt_step: the latest
+# measured step length (m, 0 before the first); adapt_mode:
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
 # or, on the stairs, the stair speed, read by the stability controller; adapt_top: (3) the
 # steps set down on the landing so far, the leg of the latest, and the swings started from it

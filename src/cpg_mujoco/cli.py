@@ -373,6 +373,7 @@ def _export(args) -> int:
 def _starts(args) -> int:
     import json
     from .experiments import LANDING_WALK, perturbed_starts
+    from .loop.checks import finish_x
 
     from .recorder import check_output_file
 
@@ -397,8 +398,8 @@ def _starts(args) -> int:
                              first_seed=args.first_seed)
         res.append(r)
         on = f" on a rise of {args.rise:g} m" if args.rise is not None else ""
-        finish = ("" if sc.data["simulation"].get("finish_x") is None else
-                  f" or to simulation.finish_x = {sc['simulation.finish_x']:g} m "
+        line = finish_x(sc)
+        finish = ("" if line == math.inf else f" or to simulation.finish_x = {line:g} m "
                   f"({r['finished']} of them)")
         print(f"{r['scenario']}{on}: {r['walked']}/{r['n']} starts walked {r['duration']:g} s"
               f"{finish} (sigma {args.sigma} rad); median distance {r['median_distance']:.1f} m")

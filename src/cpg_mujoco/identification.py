@@ -258,9 +258,10 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
     for c in kept:
         sc = scenarios[c]
         if k > 1:
+            sigmas = start_sigmas(objective, k)
             perturbed = {sigma: sc.with_overrides({"simulation.initial_perturbation": sigma})
-                         for sigma in set(start_sigmas(objective, k))}
-            runs += [perturbed[sigma] for sigma in start_sigmas(objective, k)]
+                         for sigma in set(sigmas)}
+            runs += [perturbed[sigma] for sigma in sigmas]
         else:
             runs.append(sc)
         seeds += (list(range(objective.start_seed, objective.start_seed + k)) if k > 1

@@ -13,8 +13,8 @@ A candidate's score (higher is better; the search minimises its negative):
           + w_fall_bonus * (1 if it did not fall)
 
 d is the COG distance walked before a fall (or in T), v its mean speed; a run that reaches the
-scenario's finish line (simulation.finish_x) is scored with t_walked = T, as one that walked on. The stance term tells
-walking (stance ~60% of the stride, Perry & Burnfield 2010) from running (stance < 50%). Distance counts only up to
+scenario's finish line (simulation.finish_x) is scored with t_walked = T, as one that walked on.
+The stance term tells walking (stance ~60% of the stride, Perry & Burnfield 2010) from running (stance < 50%). Distance counts only up to
 `speed_cap` m/s, so a dive or a slide cannot outscore a walk; the time term rewards staying up. With `pair = true` each
 candidate also runs with the stability controller off; that run's distance d_off is pushed into
 [off_distance_min, off_distance_max] (the paper: falls after about 6 m) by
@@ -26,8 +26,8 @@ avoiding them.
 
 With `starts = K` > 1 every candidate walks from K starts, perturbed with `start_sigma` rad (or,
 with a list of sigmas, start j with entry j mod its length: a walker judged at two perturbation
-sizes is searched at both) (seeds start_seed..start_seed+K-1; `cpg-walk starts` uses 0..N-1, so a start_seed of 1000 keeps
-the search's starts apart from the ones a gait is judged on), and its score is the mean over them:
+sizes is searched at both) (seeds start_seed..start_seed+K-1; `cpg-walk starts` uses 0..N-1,
+so a start_seed of 1000 keeps the search's starts apart from the ones a gait is judged on), and its score is the mean over them:
 the search then prefers gaits with a basin of attraction over lucky single walks.
 
 With `fine_timestep` > 0 (s) every start is also walked, with the controller on, at that finer

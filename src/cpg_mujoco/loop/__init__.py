@@ -22,5 +22,5 @@ from .trajectory import (FIELDS, MEMORY_LIMIT_ENV, MemoryLimitError, Recording, 
 
 __all__ = ["Simulation", "Outcome", "BLOCKS", "Params", "State", "pack", "CAUSES", "RUNNING",
            "FELL_LOW", "FELL_CONTACT", "DIVERGED", "FELL_TILT", "FINISHED", "advance",
-           "controller_step", "FIELDS", "MEMORY_LIMIT_ENV", "MemoryLimitError", "Recording", "check_memory",
-           "memory_limit", "recording_bytes"]
+           "controller_step", "FIELDS", "MEMORY_LIMIT_ENV", "MemoryLimitError", "Recording",
+           "check_memory", "memory_limit", "recording_bytes"]
