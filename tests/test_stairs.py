@@ -145,6 +145,38 @@ def test_no_effect_when_disabled_or_far_or_flat():
     assert adaptation.pack(flat, None).enabled == 0.0
 
 
+def _scuffed(scuff_time, toe_x):
+    """The left foot lifts off out of view of the riser (0.75 m at 1 m/s, trigger_time 0.5 s),
+    swings 0.1 s, touches down for 5 ms with its toe at toe_x, and lifts off again."""
+    P, S, X = _block(hip_clearance=10.0, knee_clearance=20.0, pulse=0.5, trigger_time=0.5,
+                     scuff_time=scuff_time)
+    _step(P, S, X)
+    X.on[1] = 0
+    for _ in range(100):
+        _step(P, S, X)
+    assert not X.feedback.any()  # not in view: no pulse
+    X.toe_x[1], X.heel_x[1] = toe_x, toe_x - 0.25
+    X.on[1] = 1
+    for _ in range(5):
+        _step(P, S, X)
+    X.on[1] = 0
+    _step(P, S, X)
+    return S, X
+
+
+def test_a_scuff_on_the_approach_does_not_restart_the_swing():
+    S, X = _scuffed(0.0, 2.7)  # off: the lift-off 0.3 m before the riser starts a swing in view
+    assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))
+    assert S.adapt_leg[0, 1, 1] == pytest.approx(0.0)
+    S, X = _scuffed(0.02, 2.7)  # a 5 ms touch: the swing goes on, out of view, its time too
+    assert not X.feedback.any()
+    assert S.adapt_leg[0, 1, 1] == pytest.approx(0.105)  # 105 steps since its lift-off
+    S, X = _scuffed(0.004, 2.7)  # longer than scuff_time: a new swing
+    assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))
+    S, X = _scuffed(0.02, 3.1)  # the toe past the first riser: a touch restarts the swing
+    assert X.feedback[4] == pytest.approx(10.0 * (0.17 + 0.05))
+
+
 def test_visually_guided_clearance_acts_on_the_height_deficit_near_a_riser():
     P, S, X = _block(lift_hip=10.0, lift_knee=30.0, lift_look=0.3, margin=0.05)
     _step(P, S, X)
@@ -799,6 +831,49 @@ def test_foot_placement_lifts_over_the_edge_then_sets_the_foot_on_its_target():
     X.on[1] = 0
     _step(P, S, X)
     assert S.adapt_leg[0, 1, 6] == 0.0
+
+
+def test_the_last_step_of_the_approach_aims_at_its_spot_and_is_held_there():
+    K, B, zone = 1000.0, 10.0, 0.1
+    kw = dict(foot_stiffness=K, foot_damping=B, foot_force_max=1e3, foot_zone=zone,
+              foot_hip_balance=1.0)
+    hip_knee = getattr(adaptation.hip_knee_torque, "py_func", adaptation.hip_knee_torque)
+
+    def lifted(spot, right_heel):
+        P, S, X, io, L = _place_block(**kw) if spot is None else _place_block(
+            approach_spot=spot, **kw)
+        X.heel_x[:] = [right_heel, right_heel - 0.45]
+        X.toe_x[:] = X.heel_x + 0.25
+        _step(P, S, X)  # both down: the step length 0.45 m
+        X.on[1] = 0  # the left lifts off: nominal landing right_heel + 0.125 + 0.45
+        _step(P, S, X)
+        return P, S, X, io, L
+
+    # nominal 2.875, nearest the spot before the riser (2.825, its margin 0.05), the neurons'
+    # target as before; with the approach spot 0.15 m `place` holds it at the toe's spot 2.85
+    # (midpoint 2.725)
+    P, S, X, io, L = lifted(0.15, 2.3)
+    assert S.adapt_leg[0, 1, 4] == pytest.approx(2.825)
+    assert S.adapt_leg[0, 1, 8] == pytest.approx(2.725)
+    X.heel_x[1], X.toe_x[1] = 2.475, 2.725  # midpoint 2.6: not yet within the zone
+    assert not _place(P, S, X, io, L).any()
+    X.heel_x[1], X.toe_x[1] = 2.575, 2.825  # midpoint 2.7: held along x, no vertical force
+    row = _place(P, S, X, io, L)
+    hx, hz, kx, kz = adaptation.leg_joints(2.3, 0.95, 0.0, 0.0, P.leg_geometry[0])
+    want = hip_knee(2.7, 0.0, K * (2.725 - 2.7) - B * 1.0, 0.0, hx, hz, kx, kz)  # 15 N
+    assert row[2] == pytest.approx(want[0]) and row[4] == pytest.approx(want[1])
+    assert row[1] == pytest.approx(-want[0])
+    X.heel_x[1], X.toe_x[1] = 2.595, 2.845  # 5 mm short at 1 m/s forward: 5 - 10 N, no brake
+    assert not _place(P, S, X, io, L).any()
+    # more than half a step short of the spot (nominal 2.475): the swing's own
+    P, S, X, io, L = lifted(0.15, 1.9)
+    assert math.isinf(S.adapt_leg[0, 1, 8])
+    # absent: aimed at the spot before the riser, no placement there
+    P, S, X, io, L = lifted(None, 2.3)
+    assert S.adapt_leg[0, 1, 4] == pytest.approx(2.825)
+    assert math.isinf(S.adapt_leg[0, 1, 8])
+    X.heel_x[1], X.toe_x[1] = 2.575, 2.825
+    assert not _place(P, S, X, io, L).any()
 
 
 def test_stance_support_torque_extends_the_knee_on_a_tread_and_nothing_is_on_by_default():

@@ -138,6 +138,13 @@ SCHEMA = {
         # its time course: "box" (constant over the pulse) or "bell" (sin^2, rising from and
         # returning to 0 over the pulse: a smooth discrete movement rather than a step)
         "pulse_shape": Spec("choice", choices=("box", "bell"), default="box"),
+        # a scuff on the approach: a swing foot's contact shorter than scuff_time before the
+        # first riser does not end its swing (the swing's time and discrete movement go on), where
+        # otherwise its lift-off starts a new swing, and one within trigger_time of the riser gets
+        # the clearance pulse, lifts the foot high and lands it short of the riser (docs/stairs.md,
+        # "The last step of the approach"); on the treads a toe's touch still restarts the swing,
+        # which the identified climb relies on. 0: no effect
+        "scuff_time": _f(0.0, 0.2, "s", default=0.0, optional=True),
         # drive per metre of clearance (rise + margin) to the swing leg's flexor neurons;
         # to be identified (0: no effect)
         "hip_clearance": _f(-1e3, 1e3, "per m", default=0.0),
@@ -172,6 +179,17 @@ SCHEMA = {
         "approach_max": _f(0.0, 1.0, "m/s", default=0.1),
         "approach_lead": _f(0.0, 10.0, "m", default=2.0),
         "approach_bias": _f(-0.3, 0.3, "m", default=0.0),
+        # the last step of the approach held: a swing from the approach that would land within
+        # half a step of the spot whose toe is approach_spot before the first riser (and is not
+        # aimed at tread 1) is kept from falling back behind that spot by the foot placement
+        # spring (foot_stiffness, foot_damping, from foot_zone before it; forward only), the
+        # neurons' drive unchanged: where the step before a riser lands decides the climb
+        # (docs/stairs.md, "The last step of the approach"). Absent: the swing is the rhythm's
+        "approach_spot": _f(0.0, 0.5, "m", default=None, optional=True),
+        # the most force that hold pushes the foot with (absent: foot_force_max; the treads'
+        # placement spring is stiff enough to place a foot to a centimetre, which on the level
+        # throws a fast swing forward)
+        "approach_force_max": _f(0.0, 2e3, "N", default=None, optional=True),
         # the stair speed: on the stairs (the COG past the first riser) the set speed the
         # stability controller regulates is lowered by stair_slowdown times the stair mode's
         # level (a climb's horizontal speed is the tread times the step rate, slower than the
@@ -295,6 +313,7 @@ class PARAMS(NamedTuple):
     margin: np.ndarray  # m
     pulse: np.ndarray  # s
     pulse_bell: np.ndarray  # 1.0: the sin^2 time course, 0.0: the box
+    scuff_time: np.ndarray  # s, a shorter contact on the approach does not end a swing
     hip_clearance: np.ndarray  # per m
     knee_clearance: np.ndarray  # per m
     ankle_clearance: np.ndarray  # per m
@@ -312,6 +331,8 @@ class PARAMS(NamedTuple):
     approach_max: np.ndarray  # m/s
     approach_lead: np.ndarray  # m
     approach_bias: np.ndarray  # m
+    approach_spot: np.ndarray  # m, the last approach toe's gap to the first riser (-1: none)
+    approach_force_max: np.ndarray  # N, the hold's force at most
     stair_slowdown: np.ndarray  # m/s
     landing_speed: np.ndarray  # m/s
     trip_zone: np.ndarray  # m
@@ -352,11 +373,14 @@ class PARAMS(NamedTuple):
 
 
 STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_top")
-# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 7) per leg: was on
+# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 9) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0; 1: a
 # riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target
 # (x of the foot midpoint, m; inf: none), time since its toe was last caught at a nosing (s;
-# inf: never), the swing foot over its target tread (0/1, `place`); adapt_step: the latest
+# inf: never), the swing foot over its target tread (0/1, `place`), the time the last swing had
+# lasted at its touch-down (s; a scuff's swing goes on from it), the approach spot `place` holds
+# this swing at (x of the foot midpoint, m; inf: none; the neurons' drive does not see it);
+# adapt_step: the latest
 # measured step length (m, 0 before the first); adapt_mode:
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
 # or, on the stairs, the stair speed, read by the stability controller; adapt_top: (3) the
@@ -371,11 +395,16 @@ def pack(sc, body) -> PARAMS:
     return PARAMS(float(on), float(stairs), float(a["aim"] == "next"), st["start_x"], st["rise"], st["tread"],
                   float(st["count"]), landing_length(st), a["trigger_time"], a["margin"],
                   a["pulse"], float(a["pulse_shape"] == "bell"),
+                  a["scuff_time"],
                   a["hip_clearance"], a["knee_clearance"], a["ankle_clearance"], a["step_gain"],
                   a["push_gain"], a["push_duration"], a["lift_look"], a["lift_hip"],
                   a["lift_knee"], a["place_gain"], a["support_height"],
                   a["support_hip"], a["support_knee"], a["approach_gain"], a["approach_max"],
-                  a["approach_lead"], a["approach_bias"], a["stair_slowdown"], a["landing_speed"],
+                  a["approach_lead"], a["approach_bias"],
+                  -1.0 if a["approach_spot"] is None else a["approach_spot"],
+                  a["foot_force_max"] if a["approach_force_max"] is None
+                  else a["approach_force_max"],
+                  a["stair_slowdown"], a["landing_speed"],
                   a["trip_zone"],
                   a["trip_hold"], a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
@@ -414,8 +443,9 @@ def mode_drive(a: dict) -> np.ndarray:
 
 
 def initial(sc) -> dict:
-    leg = np.zeros((2, 7))
+    leg = np.zeros((2, 9))
     leg[:, 4] = math.inf  # no target before the first lift-off
+    leg[:, 8] = math.inf
     leg[:, 5] = math.inf  # no trip yet
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
@@ -563,6 +593,7 @@ def drive(i, P, S, X, dt):
         if pre_swing:  # a trailing foot on the landing: no push, no support
             on_stairs = 0
         if on and g[0] == 0.0:  # touch-down: the step just made
+            g[7] = g[1]
             step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
                 S.adapt_step[i] = step
@@ -576,6 +607,9 @@ def drive(i, P, S, X, dt):
                                                      P.approach_bias[i], P.approach_gain[i],
                                                      P.approach_max[i])
             g[1] = 0.0
+        elif (not on and g[0] != 0.0 and g[1] < P.scuff_time[i]
+              and X.toe_x[leg] < P.start_x[i]):  # a scuff on the approach: the swing goes on
+            g[1] += g[7] + dt
         elif not on and g[0] != 0.0:  # lift-off: the discrete movement may start
             g[1] = 0.0
             ahead = next_riser(X.toe_x[leg], P.start_x[i], P.tread[i], P.count[i]) - X.toe_x[leg]
@@ -588,6 +622,7 @@ def drive(i, P, S, X, dt):
             g[3] = 0.0
             g[4] = math.inf
             g[6] = 0.0
+            g[8] = math.inf
             if S.adapt_step[i] > 0.0:
                 nominal = mid_other + S.adapt_step[i]
                 foot = X.toe_x[leg] - X.heel_x[leg]
@@ -597,6 +632,10 @@ def drive(i, P, S, X, dt):
                 else:
                     target = landing_target(nominal, foot, P.start_x[i], P.tread[i],
                                             P.count[i], P.margin[i])
+                spot = P.start_x[i] - P.approach_spot[i] - 0.5 * foot
+                if (P.approach_spot[i] >= 0.0 and mid_other < P.start_x[i]
+                        and target < P.start_x[i] and nominal > spot - 0.5 * S.adapt_step[i]):
+                    g[8] = spot  # the approach's last step: `place` holds it on its spot
                 g[3] = target - nominal
                 if target != nominal:  # aimed at a tread
                     g[4] = target
@@ -785,6 +824,24 @@ def place(i, io, L, P, S, X):
                     row[1 + leg] -= hs * short
             continue
         target = g[4]
+        if g[8] != math.inf:
+            # the approach's last step: kept from falling back behind its spot (the spring only
+            # pushes forward: a brake on the fast swing would slow the body), set down by the
+            # rhythm
+            if mid > g[8] - P.foot_zone[i]:
+                a = L.sadr[SA_VEL + leg]
+                vx = 0.5 * (io.sens[a] + io.sens[L.sadr[SA_VEL + 2 + leg]])
+                fx = min(max(K * (g[8] - mid) - B * vx, 0.0), P.approach_force_max[i])
+                hip_x, hip_z, knee_x, knee_z = leg_joints(
+                    io.qpos[0], io.qpos[1], X.th[1] - 0.5 * math.pi,
+                    X.th[2 + leg] - 0.5 * math.pi, P.leg_geometry[i])
+                pz = 0.5 * (X.heel_z[leg] + X.toe_z[leg])
+                t_hip, t_knee = hip_knee_torque(mid, pz, fx, 0.0, hip_x, hip_z, knee_x, knee_z)
+                row[1 + leg] += t_hip
+                row[3 + leg] += t_knee
+                if X.on[1 - leg] != 0:
+                    row[2 - leg] -= P.foot_hip_balance[i] * t_hip
+            continue
         if g[2] == 0.0 or target == math.inf or target < start:
             continue
         riser = riser_below(target, start, tread, count)
