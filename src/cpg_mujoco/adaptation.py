@@ -70,6 +70,12 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   unchanged cadence: docs/stairs.md) and its footfalls shift by e over the n steps. Step length
   regulated over the last steps of an approach: Lee, Lishman & Thomson (J. Exp. Psychol. Hum.
   Percept. Perform. 8:448-459, 1982; long jumpers), de Rugy et al. 2002 (above).
+- the approach's last step (`approach_spot`): a swing from the approach whose nominal landing is
+  within half a step of the spot with its toe approach_spot before the first riser, not aimed
+  at tread 1, is pushed forward (never braked) by the placement spring of `place` once within
+  foot_zone of that spot, at most approach_force_max; the neurons' drive does not see it. A
+  contact shorter than `scuff_time` with the toe before the first riser does not start a new
+  swing (its lift-off continues the swing, with its time, pulse and target).
 - the stair speed: from the first riser on the speed command is dv = -stair_slowdown * level
   (the stair mode's level, below), so the stability controller regulates the slower speed of a
   climb (one tread per step: the tread times the step rate) where the approach's set speed would
