@@ -451,8 +451,8 @@ def mode_drive(a: dict) -> np.ndarray:
 def initial(sc) -> dict:
     leg = np.zeros((2, 9))
     leg[:, 4] = math.inf  # no target before the first lift-off
-    leg[:, 8] = math.inf
     leg[:, 5] = math.inf  # no trip yet
+    leg[:, 8] = math.inf  # no approach spot held
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
                 adapt_dv=np.float64(0.0), adapt_top=np.array([0.0, -1.0, 0.0]))
@@ -638,10 +638,10 @@ def drive(i, P, S, X, dt):
                 else:
                     target = landing_target(nominal, foot, P.start_x[i], P.tread[i],
                                             P.count[i], P.margin[i])
-                spot = P.start_x[i] - P.approach_spot[i] - 0.5 * foot
-                if (P.approach_spot[i] >= 0.0 and mid_other < P.start_x[i]
-                        and target < P.start_x[i] and nominal > spot - 0.5 * S.adapt_step[i]):
-                    g[8] = spot  # the approach's last step: `place` holds it on its spot
+                if P.approach_spot[i] >= 0.0 and mid_other < P.start_x[i] and target < P.start_x[i]:
+                    spot = P.start_x[i] - P.approach_spot[i] - 0.5 * foot
+                    if nominal > spot - 0.5 * S.adapt_step[i]:
+                        g[8] = spot  # the approach's last step: `place` holds it on its spot
                 g[3] = target - nominal
                 if target != nominal:  # aimed at a tread
                     g[4] = target
@@ -830,48 +830,39 @@ def place(i, io, L, P, S, X):
                     row[1 + leg] -= hs * short
             continue
         target = g[4]
-        if g[8] != math.inf:
-            # the approach's last step: kept from falling back behind its spot (the spring only
-            # pushes forward: a brake on the fast swing would slow the body), set down by the
-            # rhythm
-            if mid > g[8] - P.foot_zone[i]:
-                a = L.sadr[SA_VEL + leg]
-                vx = 0.5 * (io.sens[a] + io.sens[L.sadr[SA_VEL + 2 + leg]])
-                fx = min(max(K * (g[8] - mid) - B * vx, 0.0), P.approach_force_max[i])
-                hip_x, hip_z, knee_x, knee_z = leg_joints(
-                    io.qpos[0], io.qpos[1], X.th[1] - 0.5 * math.pi,
-                    X.th[2 + leg] - 0.5 * math.pi, P.leg_geometry[i])
-                pz = 0.5 * (X.heel_z[leg] + X.toe_z[leg])
-                t_hip, t_knee = hip_knee_torque(mid, pz, fx, 0.0, hip_x, hip_z, knee_x, knee_z)
-                row[1 + leg] += t_hip
-                row[3 + leg] += t_knee
-                if X.on[1 - leg] != 0:
-                    row[2 - leg] -= P.foot_hip_balance[i] * t_hip
+        spot = g[8] != math.inf  # the approach's last step, held behind its spot
+        if spot:
+            if mid <= g[8] - P.foot_zone[i]:
+                continue
+        elif g[2] == 0.0 or target == math.inf or target < start:
             continue
-        if g[2] == 0.0 or target == math.inf or target < start:
-            continue
-        riser = riser_below(target, start, tread, count)
-        edge = step_top(riser, start, tread, rise)
         a = L.sadr[SA_VEL + leg]  # heel velocity; the toe's at SA_VEL + 2 + leg
         b = L.sadr[SA_VEL + 2 + leg]
         vx = 0.5 * (io.sens[a] + io.sens[b])
         vz = 0.5 * (io.sens[a + 2] + io.sens[b + 2])
-        if X.heel_x[leg] >= riser and low >= edge:  # over the tread: held there from now on
-            g[6] = 1.0
-        if g[6] != 0.0:  # set it down on the target
-            fx = K * (target - mid) - B * vx
-            fz = K * (edge - low) - B * vz
-        else:  # lift it over the edge; catch it once within foot_zone, never into the riser
+        if spot:  # pushed forward only (a brake on the fast swing would slow the body), set
+            # down by the rhythm
+            fx = min(max(K * (g[8] - mid) - B * vx, 0.0), P.approach_force_max[i])
             fz = 0.0
-            if riser - X.toe_x[leg] < P.lift_look[i]:
-                fz = max(0.0, lift * (edge + P.margin[i] - low) - B * vz)
-            fx = 0.0
-            if mid > target - P.foot_zone[i]:
+        else:
+            riser = riser_below(target, start, tread, count)
+            edge = step_top(riser, start, tread, rise)
+            if X.heel_x[leg] >= riser and low >= edge:  # over the tread: held there from now on
+                g[6] = 1.0
+            if g[6] != 0.0:  # set it down on the target
                 fx = K * (target - mid) - B * vx
-                if low < edge:
-                    fx = min(fx, 0.0)
-        fx = min(max(fx, -fmax), fmax)
-        fz = min(max(fz, -fmax), fmax)
+                fz = K * (edge - low) - B * vz
+            else:  # lift it over the edge; catch it once within foot_zone, never into the riser
+                fz = 0.0
+                if riser - X.toe_x[leg] < P.lift_look[i]:
+                    fz = max(0.0, lift * (edge + P.margin[i] - low) - B * vz)
+                fx = 0.0
+                if mid > target - P.foot_zone[i]:
+                    fx = K * (target - mid) - B * vx
+                    if low < edge:
+                        fx = min(fx, 0.0)
+            fx = min(max(fx, -fmax), fmax)
+            fz = min(max(fz, -fmax), fmax)
         hip_x, hip_z, knee_x, knee_z = leg_joints(
             io.qpos[0], io.qpos[1], X.th[1] - 0.5 * math.pi, X.th[2 + leg] - 0.5 * math.pi,
             P.leg_geometry[i])
@@ -881,6 +872,8 @@ def place(i, io, L, P, S, X):
         row[3 + leg] += t_knee
         if X.on[1 - leg] != 0:  # the stance hip takes the swing hip's torque off the pelvis
             row[2 - leg] -= P.foot_hip_balance[i] * t_hip
+        if spot:
+            continue
         if kp != 0.0 or bp != 0.0:  # the sole toward foot_pitch: dorsiflexion lifts the toe
             dx, dz = X.toe_x[leg] - X.heel_x[leg], X.toe_z[leg] - X.heel_z[leg]
             rate = (dx * (io.sens[b + 2] - io.sens[a + 2]) - dz * (io.sens[b] - io.sens[a])) / (
