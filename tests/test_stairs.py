@@ -952,6 +952,30 @@ def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_hig
 
 
 
+def test_trailing_leg_swing_drive_waits_for_the_cog_past_the_leading_heel():
+    """trail_cog = 0.05: the trailing drive starts only once the COG is 5 cm past the leading
+    foot's heel (right heel on tread 2 at 3.30 m); absent, the COG is not read."""
+    gains = dict(trail_delay=0.002, trail_hip=4.0, trail_knee=2.0, trail_ankle=3.0)
+    P, S, X = _block(trail_cog=0.05, **gains)
+    assert P.trail_cog[0] == 0.05
+    X.heel_x[:], X.toe_x[:] = [3.30, 3.02], [3.55, 3.27]  # right on tread 2, left on tread 1
+    X.heel_z[:], X.toe_z[:] = [0.34, 0.17], [0.34, 0.17]
+    X.cog_x[0] = 3.3  # over the leading heel, not 5 cm past it: the left keeps pushing
+    for _ in range(4):
+        _step(P, S, X)
+    assert X.feedback[[4, 8, 13]].tolist() == [0.0, 0.0, 0.0]
+    X.cog_x[0] = 3.35
+    _step(P, S, X)
+    assert X.feedback[[4, 8, 13]].tolist() == pytest.approx([4.0, 2.0, 3.0])
+    P0, S0, X0 = _block(**gains)  # absent: it does not wait
+    assert P0.trail_cog[0] == -math.inf
+    X0.heel_x[:], X0.toe_x[:], X0.cog_x[0] = [3.30, 3.02], [3.55, 3.27], 2.0
+    X0.heel_z[:], X0.toe_z[:] = [0.34, 0.17], [0.34, 0.17]
+    for _ in range(4):
+        _step(P0, S0, X0)
+    assert X0.feedback[[4, 8, 13]].tolist() == pytest.approx([4.0, 2.0, 3.0])
+
+
 def _on_landing(P, S, X, io, L):
     """Both feet on the landing of stairs.toml (1.7 m up): the right ahead (its midpoint within
     a tread length of the last riser, where the support acts), the left just past the riser

@@ -52,7 +52,13 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   `trail_delay` s on a higher step of the stairs: hip flexor += `trail_hip`, knee flexor +=
   `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off: a swing
   started from the stair's geometry, not left to the rhythm's phase alone. Stage F1's walker
-  freezes in double support on treads 1 and 2 (docs/stairs.md).
+  freezes in double support on treads 1 and 2 (docs/stairs.md). With `trail_cog` set that
+  drive waits until the COG is trail_cog m past the leading foot's heel: in stair ascent the
+  trailing limb pushes until the body has moved forward over the leading foot (the "forward
+  continuance" phase, McFadyen & Winter, J. Biomech. 21:733-744, 1988); a trailing foot
+  lifted while the COG is still behind the leading heel leaves the body to vault the step on
+  its momentum alone, and a slow climb stalls there and falls backward (docs/stairs.md, "The
+  trailing leg waits for the COG").
 - the landing's first swings: the first `landing_swings` swings from the landing (the foot's
   midpoint past the last riser) get the clearance pulse at lift-off (scaled to `landing_lift`,
   absent: rise + margin), and before it, behind the other foot on the landing: hip flexor +=
@@ -274,6 +280,9 @@ SCHEMA = {
         "trail_hip": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "trail_knee": _f(-1e3, 1e3, "", default=0.0, optional=True),
         "trail_ankle": _f(-1e3, 1e3, "", default=0.0, optional=True),
+        # that drive waits until the COG is trail_cog m past the leading foot's heel (negative:
+        # before it). Absent: it does not wait (the COG is not read)
+        "trail_cog": _f(-0.3, 0.3, "m", default=None, optional=True),
         # the first level steps on the landing: the first `landing_swings` swings that start
         # from the landing (the foot's midpoint past the last riser) get the discrete movement
         # (the clearance pulse, for landing_lift) and, before lift-off, while the other foot
@@ -369,6 +378,7 @@ class PARAMS(NamedTuple):
     trail_hip: np.ndarray  # drive
     trail_knee: np.ndarray  # drive
     trail_ankle: np.ndarray  # drive (ankle extensor)
+    trail_cog: np.ndarray  # m, the COG past the leading heel before that drive (-inf: no wait)
     landing_swings: np.ndarray  # swings from the landing that get the climb's swing drive
     landing_hip: np.ndarray  # drive
     landing_knee: np.ndarray  # drive
@@ -420,7 +430,9 @@ def pack(sc, body) -> PARAMS:
                   a["foot_pitch_damping"], a["foot_pitch"], a["pelvis_pitch_stiffness"],
                   a["pelvis_pitch_damping"], a["pelvis_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
-                  a["trail_hip"], a["trail_knee"], a["trail_ankle"], float(a["landing_swings"]),
+                  a["trail_hip"], a["trail_knee"], a["trail_ankle"],
+                  -math.inf if a["trail_cog"] is None else a["trail_cog"],
+                  float(a["landing_swings"]),
                   a["landing_hip"], a["landing_knee"], a["landing_ankle"],
                   st["rise"] + a["margin"] if a["landing_lift"] is None else a["landing_lift"],
                   leg_geometry(body))
@@ -687,10 +699,11 @@ def drive(i, P, S, X, dt):
                                          P.start_x[i], end)
                     and min(X.heel_z[other], X.toe_z[other])
                     > min(X.heel_z[leg], X.toe_z[leg]) + 0.5 * P.rise[i]):
-                # trailing below a leading foot on a higher step
-                d[HIP_FLEX[leg]] += P.trail_hip[i]
-                d[KNEE_FLEX[leg]] += P.trail_knee[i]
-                d[ANKLE_EXT[leg]] += P.trail_ankle[i]
+                # trailing below a leading foot on a higher step, once the COG is far enough on
+                if X.cog_x[0] >= X.heel_x[other] + P.trail_cog[i]:
+                    d[HIP_FLEX[leg]] += P.trail_hip[i]
+                    d[KNEE_FLEX[leg]] += P.trail_knee[i]
+                    d[ANKLE_EXT[leg]] += P.trail_ankle[i]
             elif pre_swing:  # behind it on the landing, before one of the landing's first swings
                 d[HIP_FLEX[leg]] += P.landing_hip[i]
                 d[KNEE_FLEX[leg]] += P.landing_knee[i]
