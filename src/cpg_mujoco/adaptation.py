@@ -54,11 +54,11 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   started from the stair's geometry, not left to the rhythm's phase alone. Stage F1's walker
   freezes in double support on treads 1 and 2 (docs/stairs.md). With `trail_cog` set that
   drive waits until the COG is trail_cog m past the leading foot's heel: in stair ascent the
-  trailing limb pushes until the body has moved forward over the leading foot (the "forward
-  continuance" phase, McFadyen & Winter, J. Biomech. 21:733-744, 1988); a trailing foot
-  lifted while the COG is still behind the leading heel leaves the body to vault the step on
-  its momentum alone, and a slow climb stalls there and falls backward (docs/stairs.md, "The
-  trailing leg waits for the COG").
+  trailing limb's stance ends with its forward continuance, the ankle plantarflexors pushing the
+  body forward while the leading limb accepts its weight (McFadyen & Winter, J. Biomech.
+  21:733-744, 1988); a trailing foot lifted while the COG is still behind the leading heel
+  leaves the body to vault the step on its momentum alone, and a slow climb stalls there and
+  falls backward (docs/stairs.md, "The trailing leg waits for the COG").
 - the landing's first swings: the first `landing_swings` swings from the landing (the foot's
   midpoint past the last riser) get the clearance pulse at lift-off (scaled to `landing_lift`,
   absent: rise + margin), and before it, behind the other foot on the landing: hip flexor +=
