@@ -397,6 +397,56 @@ def test_starts_walk_a_stair_scenario_on_another_rise(tmp_path):
     assert [run["seed"] for run in m["runs"]] == [7, 8]
 
 
+
+def _result(outcomes, sigma=0.02, first=0, stairs_=True):
+    key = "climbed" if stairs_ else "walked_full_duration"
+    res = {"scenario": "x", "sigma_rad": sigma,
+           "runs": [{"seed": first + i, key: bool(o)} for i, o in enumerate(outcomes)]}
+    if stairs_:
+        res["climbed"] = sum(outcomes)
+    return res
+
+
+def test_paired_change_counts_gains_and_losses_start_by_start():
+    """The exact two-sided sign test on the discordant starts: 4 gains and 0 losses, p = 2/16;
+    3 against 6, p = 2 (1 + 9 + 36 + 84) / 512; none, p = 1. Different seeds, sigma or terrain
+    are refused."""
+    from cpg_mujoco.experiments import paired_change
+
+    base = _result([0, 0, 0, 0, 1, 1, 1])
+    pc = paired_change(base, _result([1, 1, 1, 1, 1, 1, 1]))
+    assert pc["outcome"] == "climbed" and pc["gained"] == [0, 1, 2, 3] and pc["lost"] == []
+    assert pc["p_value"] == pytest.approx(0.125) and pc["against"] == "x"
+    base = _result([0] * 3 + [1] * 6 + [1] * 5)
+    pc = paired_change(base, _result([1] * 3 + [0] * 6 + [1] * 5))
+    assert (len(pc["gained"]), len(pc["lost"])) == (3, 6)
+    assert pc["p_value"] == pytest.approx(2 * 130 / 512)
+    assert paired_change(base, base)["p_value"] == 1.0
+    flat = paired_change(_result([0, 1], stairs_=False), _result([1, 1], stairs_=False))
+    assert flat["outcome"] == "walked_full_duration" and flat["gained"] == [0]
+    with pytest.raises(ValueError, match="same seeds and sigma"):
+        paired_change(base, _result([1] * 14, first=5))
+    with pytest.raises(ValueError, match="same seeds and sigma"):
+        paired_change(base, _result([1] * 14, sigma=0.01))
+    with pytest.raises(ValueError, match="on stairs and the other is not"):
+        paired_change(base, _result([1] * 14, stairs_=False))
+
+
+def test_starts_of_two_scenarios_compare_them_start_by_start(tmp_path, capsys):
+    """`cpg-walk starts A B`: B against A on the same seeds, printed and in the JSON."""
+    import json
+
+    from cpg_mujoco.cli import main
+
+    out = tmp_path / "s.json"
+    assert main(["starts", str(FLAT), str(FLAT), "--n", "2", "--duration", "0.2",
+                 "--threads", "1", "--out", str(out)]) == 0
+    a, b = json.loads(out.read_text())
+    assert "paired" not in a
+    assert b["paired"] == {"outcome": "walked_full_duration", "against": a["scenario"],
+                           "gained": [], "lost": [], "p_value": 1.0}
+    assert "start by start: walks in 0 starts where it did not (none)" in capsys.readouterr().out
+
 def test_climb_activity_measures_the_controller_between_the_first_and_last_riser():
     """tau_s at a clip before the first riser and after the last, adapting on the stairs: over
     the climb it is never at a clip and changes every sample; a climb shorter than CLIMB_MIN, a

@@ -372,7 +372,7 @@ def _export(args) -> int:
 
 def _starts(args) -> int:
     import json
-    from .experiments import LANDING_WALK, perturbed_starts
+    from .experiments import LANDING_WALK, paired_change, perturbed_starts
     from .loop.checks import finish_x
 
     from .recorder import check_output_file
@@ -444,6 +444,14 @@ def _starts(args) -> int:
                 if placed:
                     print("  foot placement torque against the muscles' (hips, knees; median): "
                           + "; ".join(f"{k} {100 * v:.0f}%" for k, v in placed))
+    for r in res[1:]:  # against the first, start by start (the same seeds)
+        r["paired"] = pc = paired_change(res[0], r)
+        what = "climbs" if pc["outcome"] == "climbed" else "walks"
+        seeds = lambda s: ", ".join(map(str, s)) if s else "none"  # noqa: E731
+        print(f"{r['scenario']} against {res[0]['scenario']}, start by start: {what} in "
+              f"{len(pc['gained'])} starts where it did not ({seeds(pc['gained'])}), not in "
+              f"{len(pc['lost'])} where it did ({seeds(pc['lost'])}); exact sign test on those "
+              f"{len(pc['gained']) + len(pc['lost'])}: p = {pc['p_value']:.2g}")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))
     return 0
@@ -627,7 +635,8 @@ def main(argv=None) -> int:
     f.add_argument("with_", metavar="with", help="bundle with the stability controller")
     f.add_argument("--out", required=True, help="PNG file")
     f.set_defaults(func=_figure)
-    p2 = sub.add_parser("starts", help="perturbed-start statistics of scenarios")
+    p2 = sub.add_parser("starts", help="perturbed-start statistics of scenarios (two or more: "
+                        "each against the first, start by start, with an exact sign test)")
     p2.add_argument("scenarios", nargs="+")
     p2.add_argument("--n", type=_number(int, 1, 10000), default=20, help="starts per scenario")
     p2.add_argument("--first-seed", type=_number(int, 0, 2**31 - 10001), default=0,

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import stairs
@@ -130,6 +132,30 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
 def _median(values: list) -> float | None:
     values = [v for v in values if v is not None]
     return float(np.median(values)) if values else None
+
+
+def paired_change(base: dict, other: dict) -> dict:
+    """How `other` differs from `base`, two perturbed_starts results on the same seeds and sigma:
+    the seeds whose outcome (on stairs `climbed`, else `walked_full_duration`) it gains and
+    loses, and the exact two-sided sign test on those discordant pairs (McNemar's exact test):
+    the chance of a split at least this uneven between gains and losses if the change made none
+    more likely than the other. Over 100 chaotic starts a few gains and losses come from the
+    change's small perturbation of every run; p says whether their balance is more than that."""
+    seeds = [r["seed"] for r in base["runs"]]
+    if [r["seed"] for r in other["runs"]] != seeds or other["sigma_rad"] != base["sigma_rad"]:
+        raise ValueError("paired_change: the two results must come from the same seeds and sigma "
+                         f"(seeds {seeds[:1]}..{seeds[-1:]} at {base['sigma_rad']} rad against "
+                         f"{other['runs'][0]['seed'] if other['runs'] else None}.. at "
+                         f"{other['sigma_rad']} rad)")
+    key = "climbed" if "climbed" in base else "walked_full_duration"
+    if ("climbed" in other) != (key == "climbed"):
+        raise ValueError("paired_change: one result is on stairs and the other is not")
+    gained = [a["seed"] for a, b in zip(base["runs"], other["runs"]) if b[key] and not a[key]]
+    lost = [a["seed"] for a, b in zip(base["runs"], other["runs"]) if a[key] and not b[key]]
+    n, k = len(gained) + len(lost), min(len(gained), len(lost))
+    p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2.0**n) if n else 1.0
+    return {"outcome": key, "against": base["scenario"], "gained": gained, "lost": lost,
+            "p_value": p}
 
 
 INCLINES = (-4.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0, 4.0)  # deg: `cpg-walk terrain`'s default
