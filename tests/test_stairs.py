@@ -371,6 +371,7 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     assert all(run["climbed"] is False and run["steps_climbed"] == 0 for run in r["runs"])
     assert r["walked_landing"] == 0
     assert r["climb_stability"]["runs"] == 0 and r["climb_stability"]["median_at_clip_fraction"] is None
+    assert r["climb_stability"]["worst_at_clip_fraction_climbed"] is None  # no climb
     assert r["climb_trunk_lean"] == dict(runs=0, median_approach_mean=None, median_climb_mean=None,
                                          largest_climb_max=None)
     flat = perturbed_starts(scenario.load(FLAT), n=1, sigma=0.01, duration=0.2)

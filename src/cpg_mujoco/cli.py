@@ -422,7 +422,10 @@ def _starts(args) -> int:
             if cs["runs"]:
                 print(f"  over the climb (COG from the first riser to the last, {cs['runs']} runs): "
                       f"tau_s at a clip {100 * cs['median_at_clip_fraction']:.0f}% of the time "
-                      f"(median; worst run {100 * cs['worst_at_clip_fraction']:.0f}%), eq. 5 "
+                      f"(median; worst run {100 * cs['worst_at_clip_fraction']:.0f}%"
+                      + (f", of those that climbed {100 * wc:.0f}%"
+                         if (wc := cs["worst_at_clip_fraction_climbed"]) is not None else "")
+                      + "), eq. 5 "
                       f"changes it {cs['median_changes_per_second']:.1f} times/s, brake on "
                       f"{100 * cs['median_brake_on_fraction']:.0f}%, its power at the ankles "
                       f"{cs['median_brake_push_power']:+.1f} W pushing, "

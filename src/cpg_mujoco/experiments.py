@@ -108,7 +108,11 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
             **{f"median_{k}": float(np.median([a[k] for a in acts])) if acts else None
                for k in ("at_clip_fraction", "changes_per_second", "brake_on_fraction",
                          "brake_push_power", "brake_brake_power")},
-            "worst_at_clip_fraction": max((a["at_clip_fraction"] for a in acts), default=None)}
+            "worst_at_clip_fraction": max((a["at_clip_fraction"] for a in acts), default=None),
+            # the runs that climbed alone: a climb that stalls runs tau_s down to its floor
+            "worst_at_clip_fraction_climbed": max(
+                (r["climb_stability"]["at_clip_fraction"] for r in runs
+                 if r["climbed"] and r["climb_stability"]), default=None)}
         leans = [r["trunk_lean"] for r in runs
                  if r["trunk_lean"] and r["trunk_lean"]["climb_mean"] is not None]
         res["climb_trunk_lean"] = {
