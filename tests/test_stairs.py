@@ -941,6 +941,23 @@ def test_stance_support_torque_extends_the_knee_on_a_tread_and_nothing_is_on_by_
     assert not _place(P, S, X, io, L).any()
 
 
+
+def test_tread_knee_support_adds_on_the_treads_and_not_on_the_landing():
+    """support_knee_treads = 200 adds to support_knee_torque's 300 on tread 1; on the landing
+    (within the tread length past the last riser where the support acts) only the 300 acts;
+    alone (support_knee_torque 0) it still acts on a tread."""
+    P, S, X, io, L = _place_block(support_knee_torque=300.0, support_knee_treads=200.0,
+                                  support_height=1.0)
+    X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = 3.02, 3.27, 0.17, 0.17  # on tread 1
+    short = 1.0 - (0.97 - 0.17)
+    assert _place(P, S, X, io, L)[3] == pytest.approx(-500.0 * short)
+    X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = TOP + 0.01, TOP + 0.26, 1.7, 1.7
+    X.cog_z[0] = 1.7 + 0.8  # on the landing (10 x 0.17 m up)
+    assert _place(P, S, X, io, L)[3] == pytest.approx(-300.0 * short)
+    P, S, X, io, L = _place_block(support_knee_treads=200.0, support_height=1.0)
+    X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = 3.02, 3.27, 0.17, 0.17
+    assert _place(P, S, X, io, L)[3] == pytest.approx(-200.0 * short)
+
 def test_swing_foot_pitch_is_held_toward_its_target_over_a_swing_aimed_at_a_tread():
     from cpg_mujoco.body import SA_VEL
 

@@ -47,7 +47,8 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   the tread the spring `foot_stiffness` and damper `foot_damping` set it down on its target;
   the stance hip takes the swing hip's torque off the pelvis (`foot_hip_balance`; SIMBICON,
   Yin, Loken & van de Panne, ACM Trans. Graph. 26(3):105, 2007); a stance foot on a tread with
-  the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`).
+  the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`;
+  on the treads alone, not the landing, knee torque `support_knee_treads` besides).
 - the trailing leg's swing: while a foot stands below the other foot, which has stood
   `trail_delay` s on a higher step of the stairs: hip flexor += `trail_hip`, knee flexor +=
   `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off: a swing
@@ -271,6 +272,11 @@ SCHEMA = {
         # at a 17-18 cm rise: Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
         "support_knee_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
         "support_hip_torque": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
+        # more knee support on the treads alone (the foot's midpoint before the last riser), not
+        # on the landing's first tread length, where support_knee_torque also acts and the
+        # landing's keys were identified with it: the pull-up a higher rise asks (docs/stairs.md,
+        # "The trailing leg waits for the COG"). 0: no effect
+        "support_knee_treads": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
         # the trailing leg's swing, started from the stairs: once the leading foot has stood
         # `trail_delay` s on a higher step, drive to the trailing leg's hip and knee flexors and
         # ankle extensor (push-off) until it lifts off: stage F1's walker freezes in double
@@ -374,6 +380,7 @@ class PARAMS(NamedTuple):
     pelvis_pitch: np.ndarray  # rad, the pelvis's target pitch (forward positive)
     support_knee_torque: np.ndarray  # N m/m
     support_hip_torque: np.ndarray  # N m/m
+    support_knee_treads: np.ndarray  # N m/m, on the treads alone
     trail_delay: np.ndarray  # s
     trail_hip: np.ndarray  # drive
     trail_knee: np.ndarray  # drive
@@ -429,7 +436,8 @@ def pack(sc, body) -> PARAMS:
                   a["foot_zone"], a["foot_hip_balance"], a["foot_pitch_stiffness"],
                   a["foot_pitch_damping"], a["foot_pitch"], a["pelvis_pitch_stiffness"],
                   a["pelvis_pitch_damping"], a["pelvis_pitch"],
-                  a["support_knee_torque"], a["support_hip_torque"], a["trail_delay"],
+                  a["support_knee_torque"], a["support_hip_torque"], a["support_knee_treads"],
+                  a["trail_delay"],
                   a["trail_hip"], a["trail_knee"], a["trail_ankle"],
                   -math.inf if a["trail_cog"] is None else a["trail_cog"],
                   float(a["landing_swings"]),
@@ -794,7 +802,8 @@ def place(i, io, L, P, S, X):
     over the whole swing the ankle takes foot_pitch_stiffness (foot_pitch - p) -
     foot_pitch_damping p', p the sole's angle from the horizontal (heel to toe, toe up positive).
     Stance leg on a tread, the COG L short of support_height above its foot:
-      knee torque -= support_knee_torque L, hip torque -= support_hip_torque L (extension);
+      knee torque -= support_knee_torque L, hip torque -= support_hip_torque L (extension),
+      on a tread (not the landing) knee torque -= support_knee_treads L besides;
     and, shared by the feet on the ground on a tread, hip torque -= pelvis_pitch_stiffness
       (phi - pelvis_pitch) + pelvis_pitch_damping phi', phi the pelvis's forward pitch (a hip's
       flexion torque turns the pelvis forward over a planted thigh)."""
@@ -805,11 +814,11 @@ def place(i, io, L, P, S, X):
         return
     K, B, fmax = P.foot_stiffness[i], P.foot_damping[i], P.foot_force_max[i]
     lift = P.foot_lift[i]
-    ks, hs = P.support_knee_torque[i], P.support_hip_torque[i]
+    ks, hs, kst = P.support_knee_torque[i], P.support_hip_torque[i], P.support_knee_treads[i]
     kp, bp = P.foot_pitch_stiffness[i], P.foot_pitch_damping[i]
     kt, bt = P.pelvis_pitch_stiffness[i], P.pelvis_pitch_damping[i]
-    if (K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0 and kp == 0.0
-            and bp == 0.0 and kt == 0.0 and bt == 0.0):
+    if (K == 0.0 and B == 0.0 and lift == 0.0 and ks == 0.0 and hs == 0.0 and kst == 0.0
+            and kp == 0.0 and bp == 0.0 and kt == 0.0 and bt == 0.0):
         return
     start, tread, rise, count = P.start_x[i], P.tread[i], P.rise[i], P.count[i]
     top_riser = last_riser(start, tread, count)
@@ -836,11 +845,13 @@ def place(i, io, L, P, S, X):
         low = min(X.heel_z[leg], X.toe_z[leg])
         if X.on[leg] != 0:
             on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
-            if (ks != 0.0 or hs != 0.0) and on_stairs and not pre_swing[leg]:
+            if (ks != 0.0 or hs != 0.0 or kst != 0.0) and on_stairs and not pre_swing[leg]:
                 short = P.support_height[i] - (X.cog_z[0] - low)
                 if short > 0.0:
                     row[3 + leg] -= ks * short
                     row[1 + leg] -= hs * short
+                    if kst != 0.0 and mid < top_riser:  # on a tread, not the landing
+                        row[3 + leg] -= kst * short
             continue
         target = g[4]
         spot = g[8] != math.inf  # the approach's last step, held behind its spot
