@@ -59,7 +59,9 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   body forward while the leading limb accepts its weight (McFadyen & Winter, J. Biomech.
   21:733-744, 1988); a trailing foot lifted while the COG is still behind the leading heel
   leaves the body to vault the step on its momentum alone, and a slow climb stalls there and
-  falls backward (docs/stairs.md, "The trailing leg waits for the COG").
+  falls backward (docs/stairs.md, "The trailing leg waits for the COG"). The wait holds back
+  the whole drive, its push-off term too: until then the foot stands and pushes under the
+  rhythm's own drive.
 - the landing's first swings: the first `landing_swings` swings from the landing (the foot's
   midpoint past the last riser) get the clearance pulse at lift-off (scaled to `landing_lift`,
   absent: rise + margin), and before it, behind the other foot on the landing: hip flexor +=
