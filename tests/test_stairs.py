@@ -398,7 +398,6 @@ def test_starts_walk_a_stair_scenario_on_another_rise(tmp_path):
     assert [run["seed"] for run in m["runs"]] == [7, 8]
 
 
-
 def _result(outcomes, sigma=0.02, first=0, stairs_=True):
     key = "climbed" if stairs_ else "walked_full_duration"
     res = {"scenario": "x", "sigma_rad": sigma,

@@ -450,10 +450,10 @@ def _starts(args) -> int:
     for r in res[1:]:  # against the first, start by start (the same seeds)
         r["paired"] = pc = paired_change(res[0], r)
         what = "climbs" if pc["outcome"] == "climbed" else "walks"
-        seeds = lambda s: ", ".join(map(str, s)) if s else "none"  # noqa: E731
+        gained, lost = (", ".join(map(str, pc[k])) or "none" for k in ("gained", "lost"))
         print(f"{r['scenario']} against {res[0]['scenario']}, start by start: {what} in "
-              f"{len(pc['gained'])} starts where it did not ({seeds(pc['gained'])}), not in "
-              f"{len(pc['lost'])} where it did ({seeds(pc['lost'])}); exact sign test on those "
+              f"{len(pc['gained'])} starts where it did not ({gained}), not in "
+              f"{len(pc['lost'])} where it did ({lost}); exact sign test on those "
               f"{len(pc['gained']) + len(pc['lost'])}: p = {pc['p_value']:.2g}")
     if args.out:
         Path(args.out).write_text(json.dumps(res, indent=1))

@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import stairs
@@ -156,8 +154,10 @@ def paired_change(base: dict, other: dict) -> dict:
         raise ValueError("paired_change: one result is on stairs and the other is not")
     gained = [a["seed"] for a, b in zip(base["runs"], other["runs"]) if b[key] and not a[key]]
     lost = [a["seed"] for a, b in zip(base["runs"], other["runs"]) if a[key] and not b[key]]
-    n, k = len(gained) + len(lost), min(len(gained), len(lost))
-    p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2.0**n) if n else 1.0
+    from scipy.stats import binomtest  # imported here: slow to import, needed only here
+
+    n = len(gained) + len(lost)
+    p = float(binomtest(len(gained), n).pvalue) if n else 1.0
     return {"outcome": key, "against": base["scenario"], "gained": gained, "lost": lost,
             "p_value": p}
 
