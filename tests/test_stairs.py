@@ -1150,3 +1150,52 @@ def test_nested_stair_boxes_push_a_sunk_toe_up_where_adjacent_boxes_hold_it():
         assert m.geom_pos[g][0] - m.geom_size[g][0] == pytest.approx(3.0 + (k - 1) * 0.28)
         assert m.geom_pos[g][0] + m.geom_size[g][0] == pytest.approx(end)
     assert "boxes" not in scenario.load(STAIRS)["ground.stairs"]  # optional: digests unchanged
+
+
+def test_margin_of_stability_is_the_toe_ahead_of_the_extrapolated_com_at_each_strike():
+    """stairs.margin_of_stability on a made-up walk of stairs.toml (the body upright, carried at
+    0.5 m/s, one stride a second; 1.0 m/s on the landing): at each heel strike the striking
+    toe's x (MuJoCo's site) minus x + x'/omega0, omega0 = sqrt(g / h), the COG 0.9 m above the
+    sole; strikes counted on the part of the walk they fall in."""
+    import mujoco
+
+    from cpg_mujoco.body import build_model
+
+    sc = scenario.load(STAIRS)
+    body = build_model(sc)
+    m, d = body.model, mujoco.MjData(body.model)
+    mujoco.mj_kinematics(m, d)  # qpos0 (x = 0): the toe's x and the sole's height
+    toe = d.site_xpos[m.site("toe_r").id][0]
+    assert toe == pytest.approx(d.site_xpos[m.site("toe_l").id][0])
+    sole = min(d.site_xpos[m.site(f"{p}_r").id][2] for p in ("heel", "toe"))
+    t = np.arange(0.0, 20.0, 0.01)
+    phase = np.round(t % 1.0, 6)
+    # R single 0-0.4 s, double 0.4-0.5, L single 0.5-0.9, double 0.9-1.0: the right strikes at
+    # 0.9 s, the left at 0.4 s of every stride
+    g = np.select([phase < 0.4, phase < 0.5, phase < 0.9], [1, 3, 4], 0)
+    x = 0.5 * t
+    v = np.where(x >= TOP, 1.0, 0.5)
+    qpos = np.tile(m.qpos0, (len(t), 1))
+    qpos[:, 0] = x
+    traj = dict(time=t, qpos=qpos, global_state=g, cog=np.stack([x, np.full(len(t), sole + 0.9)], 1),
+                cog_velocity=np.stack([v, np.zeros(len(t))], 1))
+    out = stairs.margin_of_stability(traj, body, sc)
+    w = math.sqrt(float(np.linalg.norm(m.opt.gravity)) / 0.9)
+    want = {"approach": toe - 0.5 / w, "climb": toe - 0.5 / w, "landing": toe - 1.0 / w}
+    right, left = t[np.isin(phase, [0.9])], t[np.isin(phase, [0.4])]
+    strike_x = 0.5 * np.concatenate([right, left])
+    count = {"approach": np.sum((strike_x < 3.0) & (np.concatenate([right, left]) >= 2.0)),
+             "climb": np.sum((strike_x >= 3.0) & (strike_x < TOP)),
+             "landing": np.sum(strike_x >= TOP)}
+    for part in want:
+        assert out[part]["strikes"] == count[part]
+        assert out[part]["median"] == pytest.approx(want[part], abs=1e-9)
+        assert out[part]["smallest"] == pytest.approx(want[part], abs=1e-9)
+    assert want["landing"] < 0.0 < toe  # carried at 1 m/s, past the toe's reach
+    before = {k: v[t < 1.5] for k, v in traj.items()}  # strikes, but all within the start's 2 s
+    assert stairs.margin_of_stability(before, body, sc) == dict(approach=None, climb=None,
+                                                                landing=None)
+    section = dict(steps_climbed=10, reached_landing=True, landing_walked=5.0, landing_length=5.0,
+                   bad_landings=0, landings_on_stairs=10, margin_of_stability=out)
+    line = stairs.format_report(section, None).splitlines()[-1]
+    assert line.startswith("  margin of stability") and f"({count['landing']})" in line

@@ -447,6 +447,14 @@ def _starts(args) -> int:
                 if placed:
                     print("  foot placement torque against the muscles' (hips, knees; median): "
                           + "; ".join(f"{k} {100 * v:.0f}%" for k, v in placed))
+            mos = [(k, g, v) for k, row in r["margin_of_stability"].items()
+                   for g, v in row.items() if v["runs"]]
+            if mos:
+                print("  margin of stability at heel strike (toe - extrapolated COM; median of "
+                      "the runs' medians, of their smallest): " + "; ".join(
+                          f"{k} {g.replace('_', ' ')} {100 * v['median_median']:+.1f}, "
+                          f"{100 * v['median_smallest']:+.1f} cm ({v['runs']} runs)"
+                          for k, g, v in mos))
     for r in res[1:]:  # against the first, start by start (the same seeds)
         r["paired"] = pc = paired_change(res[0], r)
         what = "climbs" if pc["outcome"] == "climbed" else "walks"

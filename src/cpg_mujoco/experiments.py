@@ -54,7 +54,9 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     controller acted over each climb (climb_activity; medians over the runs) and how far the trunk
     leaned on it (stairs.trunk_lean: median of the runs' means, the largest of their maxima),
     and how each part of the walk went (stairs.parts: the time in flight and the COG speed on
-    the approach, the climb and the landing, medians over the runs with that part)."""
+    the approach, the climb and the landing, medians over the runs with that part), and the
+    margin of stability at heel strike there (stairs.margin_of_stability: the median of the
+    runs' medians and of their smallest, for the runs that climbed and those that did not)."""
     sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     seeds = list(range(first_seed, first_seed + n))
     sim = Simulation([sc] * n, seeds=seeds)
@@ -80,7 +82,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                        walked_landing=on_top, climbed=on_top and st["bad_before_end"] == 0,
                        climb_stability=climb_activity(tr, sc),
                        trunk_lean=st["trunk_lean"] if st else None,
-                       parts=st["parts"] if st else None)
+                       parts=st["parts"] if st else None,
+                       margin_of_stability=st["margin_of_stability"] if st else None)
         runs.append(run)
     walked = sum(r["walked_full_duration"] for r in runs)
     res = {"scenario": sc["meta.name"], "stability_enabled": sc["stability.enabled"], "n": n,
@@ -128,6 +131,16 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                 "median_speed": _median([g["speed"] for g in got]),
                 "median_placement_share": _median([g["placement_share"] for g in got
                                                    if g.get("placement_share") is not None])}
+        res["margin_of_stability"] = {}
+        for part in ("approach", "climb", "landing"):
+            row = {}
+            for group, keep in (("climbed", True), ("not_climbed", False)):
+                got = [r["margin_of_stability"][part] for r in runs if r["climbed"] == keep
+                       and r["margin_of_stability"] and r["margin_of_stability"][part]]
+                row[group] = {"runs": len(got),
+                              "median_median": _median([g["median"] for g in got]),
+                              "median_smallest": _median([g["smallest"] for g in got])}
+            res["margin_of_stability"][part] = row
     return res
 
 

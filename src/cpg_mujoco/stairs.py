@@ -14,7 +14,8 @@ highest step a foot landed on (steps climbed), whether a foot reached the landin
 COG walked on it, and the trunk's lean (the HAT from vertical, th1 - 90 deg, forward positive) on
 the flat approach and over the climb: a gait can pass the hip and knee features with its pelvis
 pitched far forward, so the lean is shown beside them (measured, not judged: no human range is
-in data/human_stairs.toml yet).
+in data/human_stairs.toml yet), and the anterior margin of stability at each heel strike
+(`margin_of_stability`: Hof, Gazendam & Sinke 2005) on each part of the walk.
 
 The stairs scorecard (data/human_stairs.toml): peak hip flexion, peak knee flexion and stance
 fraction of the strides whose heel strike lands on a tread (steps 1..count-1), both legs, the
@@ -172,6 +173,7 @@ def metrics(traj: dict, body, scenario) -> dict | None:
     out["stances"] = stances(traj, body, scenario)
     out["trunk_lean"] = trunk_lean(traj, body, scenario)
     out["parts"] = parts(traj, scenario)
+    out["margin_of_stability"] = margin_of_stability(traj, body, scenario)
     return out
 
 
@@ -265,6 +267,41 @@ def trunk_lean(traj: dict, body, scenario) -> dict:
     return out
 
 
+MOS_HEIGHT_MIN = 0.3  # m: a COG lower above the foot than this is taken at this height
+
+
+def margin_of_stability(traj: dict, body, scenario) -> dict:
+    """The anterior margin of stability at each heel strike (analysis.strikes), Hof, Gazendam &
+    Sinke, J. Biomech. 38:1-8, 2005: the front of the base of support, the striking foot's toe,
+    minus the extrapolated centre of mass x + x'/omega0, omega0 = sqrt(g / h), g the model's
+    gravity and h the COG's height above that foot's sole (the pendulum length of Hof's inverted
+    pendulum; on stairs the step it lands on). Negative: the COG's motion carries it past the
+    foot, and only a next step catches it. Per part of the walk (_part_masks: the approach, the
+    climb, the landing; the part of the strike's sample): the strikes, the margin's median and
+    its smallest (m); None for a part without a strike."""
+    out = dict(approach=None, climb=None, landing=None)
+    if not len(traj["time"]):
+        return out
+    x = traj["cog"][:, trajectory.column("cog", "x")]
+    z = traj["cog"][:, trajectory.column("cog", "z")]
+    vx = traj["cog_velocity"][:, trajectory.column("cog_velocity", "x")]
+    g = float(np.linalg.norm(body.model.opt.gravity))
+    masks = _part_masks(traj, scenario)
+    got = {k: [] for k in out}
+    for leg, idx in enumerate(_strikes(traj)):
+        if not len(idx):
+            continue
+        p = foot_points(body, traj["qpos"], idx)[:, leg]
+        h = np.maximum(z[idx] - p[:, 3], MOS_HEIGHT_MIN)
+        margin = p[:, 2] - (x[idx] + vx[idx] / np.sqrt(g / h))
+        for name, m in masks.items():
+            got[name].extend(margin[m[idx]].tolist())
+    for name, v in got.items():
+        if v:
+            out[name] = dict(strikes=len(v), median=float(np.median(v)), smallest=float(min(v)))
+    return out
+
+
 def measure(traj: dict, body, scenario) -> dict:
     """The stairs features (None where not measurable) and the strides they came from."""
     out: dict = {f: None for f in norms()["features"]}
@@ -343,6 +380,12 @@ def format_report(section: dict | None, card: dict | None) -> str:
         if placed:
             lines.append("  foot placement torque (hips, knees; mean |torque| against the "
                          "muscles' active): " + "; ".join(f"{k} {100 * v:.0f}%" for k, v in placed))
+    mos = [(k, v) for k, v in (section.get("margin_of_stability") or {}).items() if v]
+    if mos:
+        lines.append("  margin of stability at heel strike (toe - extrapolated COM; median, "
+                     "smallest): " + "; ".join(f"{k} {100 * v['median']:+.1f} cm, "
+                                               f"{100 * v['smallest']:+.1f} cm ({v['strikes']})"
+                                               for k, v in mos))
     if card is not None:
         lines.append(f"stairs scorecard ({card['strides']} strides on treads): "
                      f"{card['passed']} pass, {card['failed']} fail, {card['unmeasured']} "
