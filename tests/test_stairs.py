@@ -374,6 +374,9 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     assert r["climb_stability"]["worst_at_clip_fraction_climbed"] is None  # no climb
     assert r["climb_trunk_lean"] == dict(runs=0, median_approach_mean=None, median_climb_mean=None,
                                          largest_climb_max=None)
+    none = dict(runs=0, median_median=None, median_smallest=None)  # 0.5 s: within the start's 2 s
+    assert r["margin_of_stability"] == {part: dict(climbed=none, not_climbed=none)
+                                        for part in ("approach", "climb", "landing")}
     flat = perturbed_starts(scenario.load(FLAT), n=1, sigma=0.01, duration=0.2)
     assert "climbed" not in flat and "climbed" not in flat["runs"][0]
 
