@@ -621,6 +621,30 @@ def test_approach_regulation_commands_a_speed_from_the_predicted_footfall_on_tre
     assert Xs.brake[0] == 0.0
 
 
+def test_approach_slowdown_lowers_the_set_speed_over_the_approach_lead():
+    """Within approach_lead of the first riser dv = the approach regulation's command -
+    approach_slowdown, at every step (before the first touch-down there too); before the lead,
+    on the stairs and by default it adds nothing."""
+    P, S, X = _block(approach_slowdown=0.3, approach_lead=0.5)
+    _step(P, S, X)  # COG at 2.3 m, 0.7 m before the riser: outside the lead
+    assert S.adapt_dv[0] == 0.0
+    X.cog_x[0] = 2.6  # inside it, no touch-down yet
+    _step(P, S, X)
+    assert S.adapt_dv[0] == pytest.approx(-0.3)
+    P, S, X = _block(approach_slowdown=0.3, approach_gain=2.0, approach_max=0.1,
+                     approach_lead=2.0)
+    _step(P, S, X)  # a touch-down inside the lead: the regulation's command, then the slowdown
+    assert S.adapt_cmd[0] == pytest.approx(2.0 * 0.015)
+    assert S.adapt_dv[0] == pytest.approx(2.0 * 0.015 - 0.3)
+    X.cog_x[0] = 3.05  # on the stairs: the stair speed (0 here)
+    _step(P, S, X)
+    assert S.adapt_dv[0] == 0.0
+    P0, S0, X0 = _block(approach_gain=2.0, approach_max=0.1, approach_lead=2.0)
+    assert P0.approach_slowdown[0] == 0.0
+    _step(P0, S0, X0)
+    assert S0.adapt_dv[0] == S0.adapt_cmd[0] == pytest.approx(2.0 * 0.015)
+
+
 def test_stair_speed_lowers_the_set_speed_on_the_stairs_with_the_mode_level():
     """From the first riser on dv = -stair_slowdown * the stair mode's level (the stability
     controller then regulates x_cg' + stair_slowdown * level); before it, and by default, 0."""

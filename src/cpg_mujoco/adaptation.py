@@ -85,6 +85,9 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   foot_zone of that spot, at most approach_force_max; the neurons' drive does not see it. A
   contact shorter than `scuff_time` with the toe before the first riser does not start a new
   swing (its lift-off continues the swing, with its time, pulse and target).
+- the approach speed: over the same lead (the COG within `approach_lead` before the first
+  riser) the speed command is dv - `approach_slowdown` (0: no effect), the set speed lowered
+  toward the climb's before the first riser.
 - the stair speed: from the first riser on the speed command is dv = -stair_slowdown * level
   (the stair mode's level, below), so the stability controller regulates the slower speed of a
   climb (one tread per step: the tread times the step rate) where the approach's set speed would
@@ -215,6 +218,11 @@ SCHEMA = {
         # the climb's slower set speed on the level brakes a walker the level gait carries
         # faster: eq. 5 runs tau_s to its ceiling); to be identified (0: no effect)
         "landing_speed": _f(-1.0, 1.0, "m/s", default=0.0, optional=True),
+        # the approach speed: over the approach regulation's lead (the COG within approach_lead
+        # before the first riser) the set speed is lowered by approach_slowdown as well, so that
+        # a walker whose level set speed is the flat pair's meets the first riser at the climb's
+        # slower one (docs/stairs.md, "F16's adaptation on the flat pair's gait"); 0: no effect
+        "approach_slowdown": _f(0.0, 1.0, "m/s", default=0.0, optional=True),
         # the stumbling corrective reaction (Forssberg 1979; Eng, Winter & Patla 1994): drive to
         # the hip and knee flexors of a leg whose toe is caught at a riser's nosing, while the
         # other foot is on the ground and for trip_hold s after; to be identified (0: no effect)
@@ -358,6 +366,7 @@ class PARAMS(NamedTuple):
     approach_force_max: np.ndarray  # N, the hold's force at most
     stair_slowdown: np.ndarray  # m/s
     landing_speed: np.ndarray  # m/s
+    approach_slowdown: np.ndarray  # m/s, the set speed lowered over the approach's lead
     trip_zone: np.ndarray  # m
     trip_hold: np.ndarray  # s
     trip_hip: np.ndarray  # drive
@@ -397,7 +406,8 @@ class PARAMS(NamedTuple):
     # thigh's, the ankle in the shank's (the model's body positions; both legs alike)
 
 
-STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_top")
+STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_cmd",
+         "adapt_top")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 9) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0; 1: a
 # riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target
@@ -408,7 +418,8 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "ad
 # adapt_step: the latest
 # measured step length (m, 0 before the first); adapt_mode:
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
-# or, on the stairs, the stair speed, read by the stability controller; adapt_top: (3) the
+# or, on the stairs, the stair speed, read by the stability controller; adapt_cmd: the approach
+# regulation's command alone (m/s, held from touch-down to touch-down); adapt_top: (3) the
 # steps set down on the landing so far, the leg of the latest, and the swings started from it
 
 
@@ -429,7 +440,7 @@ def pack(sc, body) -> PARAMS:
                   -1.0 if a["approach_spot"] is None else a["approach_spot"],
                   a["foot_force_max"] if a["approach_force_max"] is None
                   else a["approach_force_max"],
-                  a["stair_slowdown"], a["landing_speed"],
+                  a["stair_slowdown"], a["landing_speed"], a["approach_slowdown"],
                   a["trip_zone"],
                   a["trip_hold"], a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
@@ -477,7 +488,8 @@ def initial(sc) -> dict:
     leg[:, 8] = math.inf  # no approach spot held
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
-                adapt_dv=np.float64(0.0), adapt_top=np.array([0.0, -1.0, 0.0]))
+                adapt_dv=np.float64(0.0), adapt_cmd=np.float64(0.0),
+                adapt_top=np.array([0.0, -1.0, 0.0]))
 
 
 @njit(cache=True)
@@ -631,9 +643,10 @@ def drive(i, P, S, X, dt):
                     top[1] = leg
                 if (P.approach_gain[i] != 0.0 and X.cog_x[0] > P.start_x[i] - P.approach_lead[i]
                         and X.cog_x[0] < P.start_x[i]):
-                    S.adapt_dv[i] = approach_command(mid, step, P.start_x[i], P.tread[i],
-                                                     P.approach_bias[i], P.approach_gain[i],
-                                                     P.approach_max[i])
+                    S.adapt_cmd[i] = approach_command(mid, step, P.start_x[i], P.tread[i],
+                                                      P.approach_bias[i], P.approach_gain[i],
+                                                      P.approach_max[i])
+                    S.adapt_dv[i] = S.adapt_cmd[i] - P.approach_slowdown[i]
             g[1] = 0.0
         elif (not on and g[0] != 0.0 and g[1] < P.scuff_time[i]
               and X.toe_x[leg] < P.start_x[i]):  # a scuff on the approach: the swing goes on
@@ -740,6 +753,8 @@ def drive(i, P, S, X, dt):
             S.adapt_dv[i] = -P.stair_slowdown[i] * S.adapt_mode[i]
         if P.landing_speed[i] != 0.0 and S.adapt_top[i, 0] > 0.0:
             S.adapt_dv[i] = P.landing_speed[i]
+    elif P.approach_slowdown[i] != 0.0 and X.cog_x[0] > P.start_x[i] - P.approach_lead[i]:
+        S.adapt_dv[i] = S.adapt_cmd[i] - P.approach_slowdown[i]  # the approach's lead
 
 
 @kernel
