@@ -645,6 +645,27 @@ def test_approach_slowdown_lowers_the_set_speed_over_the_approach_lead():
     assert S0.adapt_dv[0] == S0.adapt_cmd[0] == pytest.approx(2.0 * 0.015)
 
 
+
+def test_approach_slowdown_lead_sets_its_own_lead_apart_from_the_regulation():
+    """approach_slowdown_lead moves where the set speed is lowered, not where the approach
+    regulation adjusts the steps: from 2.5 m before the riser the slowdown acts alone, inside
+    approach_lead the regulation's command is added to it; absent, approach_lead is its lead."""
+    P, S, X = _block(approach_slowdown=0.3, approach_slowdown_lead=2.5, approach_gain=2.0,
+                     approach_max=0.1, approach_lead=0.5)
+    assert P.approach_slowdown_lead[0] == 2.5
+    X.cog_x[0] = 0.4  # 2.6 m before the riser: outside both leads
+    _step(P, S, X)
+    assert S.adapt_dv[0] == 0.0
+    X.cog_x[0] = 2.3  # 0.7 m before it: the slowdown's lead, not the regulation's
+    _step(P, S, X)
+    assert S.adapt_cmd[0] == 0.0
+    assert S.adapt_dv[0] == pytest.approx(-0.3)
+    P, S, X = _block(approach_slowdown=0.3, approach_slowdown_lead=2.5, approach_gain=2.0,
+                     approach_max=0.1, approach_lead=2.0)
+    _step(P, S, X)  # a touch-down inside both: the regulation's command, then the slowdown
+    assert S.adapt_dv[0] == pytest.approx(2.0 * 0.015 - 0.3)
+    assert _block(approach_lead=1.5)[0].approach_slowdown_lead[0] == 1.5  # absent: approach_lead
+
 def test_stair_speed_lowers_the_set_speed_on_the_stairs_with_the_mode_level():
     """From the first riser on dv = -stair_slowdown * the stair mode's level (the stability
     controller then regulates x_cg' + stair_slowdown * level); before it, and by default, 0."""

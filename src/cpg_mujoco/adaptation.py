@@ -85,9 +85,9 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   foot_zone of that spot, at most approach_force_max; the neurons' drive does not see it. A
   contact shorter than `scuff_time` with the toe before the first riser does not start a new
   swing (its lift-off continues the swing, with its time, pulse and target).
-- the approach speed: over the same lead (the COG within `approach_lead` before the first
-  riser) the speed command is dv - `approach_slowdown` (0: no effect), the set speed lowered
-  toward the climb's before the first riser.
+- the approach speed: over its lead (the COG within `approach_slowdown_lead` before the first
+  riser; absent: `approach_lead`) the speed command is dv - `approach_slowdown` (0: no effect),
+  at every step, the set speed lowered toward the climb's before the first riser.
 - the stair speed: from the first riser on the speed command is dv = -stair_slowdown * level
   (the stair mode's level, below), so the stability controller regulates the slower speed of a
   climb (one tread per step: the tread times the step rate) where the approach's set speed would
@@ -223,6 +223,10 @@ SCHEMA = {
         # a walker whose level set speed is the flat pair's meets the first riser at the climb's
         # slower one (docs/stairs.md, "F16's adaptation on the flat pair's gait"); 0: no effect
         "approach_slowdown": _f(0.0, 1.0, "m/s", default=0.0, optional=True),
+        # the lead over which approach_slowdown acts (the COG within it before the first riser;
+        # absent: approach_lead), so that the set speed can be lowered from farther off than the
+        # approach regulation adjusts the steps
+        "approach_slowdown_lead": _f(0.0, 10.0, "m", default=None, optional=True),
         # the stumbling corrective reaction (Forssberg 1979; Eng, Winter & Patla 1994): drive to
         # the hip and knee flexors of a leg whose toe is caught at a riser's nosing, while the
         # other foot is on the ground and for trip_hold s after; to be identified (0: no effect)
@@ -367,6 +371,7 @@ class PARAMS(NamedTuple):
     stair_slowdown: np.ndarray  # m/s
     landing_speed: np.ndarray  # m/s
     approach_slowdown: np.ndarray  # m/s, the set speed lowered over the approach's lead
+    approach_slowdown_lead: np.ndarray  # m, that lead (approach_lead where absent)
     trip_zone: np.ndarray  # m
     trip_hold: np.ndarray  # s
     trip_hip: np.ndarray  # drive
@@ -441,6 +446,8 @@ def pack(sc, body) -> PARAMS:
                   a["foot_force_max"] if a["approach_force_max"] is None
                   else a["approach_force_max"],
                   a["stair_slowdown"], a["landing_speed"], a["approach_slowdown"],
+                  a["approach_lead"] if a["approach_slowdown_lead"] is None
+                  else a["approach_slowdown_lead"],
                   a["trip_zone"],
                   a["trip_hold"], a["trip_hip"], a["trip_knee"], a["mode_lead"], a["mode_exit"],
                   a["mode_tau"], a["mode_tau"] if a["mode_tau_exit"] is None else a["mode_tau_exit"],
@@ -646,7 +653,7 @@ def drive(i, P, S, X, dt):
                     S.adapt_cmd[i] = approach_command(mid, step, P.start_x[i], P.tread[i],
                                                       P.approach_bias[i], P.approach_gain[i],
                                                       P.approach_max[i])
-                    S.adapt_dv[i] = S.adapt_cmd[i] - P.approach_slowdown[i]
+                    S.adapt_dv[i] = S.adapt_cmd[i]  # (and the approach speed, below)
             g[1] = 0.0
         elif (not on and g[0] != 0.0 and g[1] < P.scuff_time[i]
               and X.toe_x[leg] < P.start_x[i]):  # a scuff on the approach: the swing goes on
@@ -753,8 +760,9 @@ def drive(i, P, S, X, dt):
             S.adapt_dv[i] = -P.stair_slowdown[i] * S.adapt_mode[i]
         if P.landing_speed[i] != 0.0 and S.adapt_top[i, 0] > 0.0:
             S.adapt_dv[i] = P.landing_speed[i]
-    elif P.approach_slowdown[i] != 0.0 and X.cog_x[0] > P.start_x[i] - P.approach_lead[i]:
-        S.adapt_dv[i] = S.adapt_cmd[i] - P.approach_slowdown[i]  # the approach's lead
+    elif (P.approach_slowdown[i] != 0.0
+          and X.cog_x[0] > P.start_x[i] - P.approach_slowdown_lead[i]):
+        S.adapt_dv[i] = S.adapt_cmd[i] - P.approach_slowdown[i]  # the approach speed's lead
 
 
 @kernel
