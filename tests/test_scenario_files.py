@@ -77,3 +77,23 @@ def test_dumps_round_trips_awkward_values():
                                                 "deep": {"x": [1, 2], "m": [[1.5, 2.5], [3.0, 4.0]]},
                                                 "long": {f"k{i}": 1.0 / 3 for i in range(8)}}}
     assert tomllib.loads(scenario_toml.dumps(data)) == data
+
+
+# A flat pair and the stair pair that shares its parameter set: they may differ only in the
+# environment adaptation block, the ground, the start posture and the finish line.
+ONE_SET = [("identified/human_legs_j_stair_stability.toml", "identified/stairs_f23.toml")]
+
+
+@pytest.mark.parametrize("flat,stairs", ONE_SET)
+def test_the_stair_pair_shares_the_flat_pairs_parameter_set(flat, stairs):
+    a = scenario.load(ROOT / "scenarios" / flat).data
+    b = scenario.load(ROOT / "scenarios" / stairs).data
+    stair_only = {"adaptation", "ground", "initial", "meta", "simulation"}
+    assert set(a) - stair_only == set(b) - stair_only
+    for section in sorted(set(a) - stair_only):
+        assert a[section] == b[section], section
+    sim_a, sim_b = dict(a["simulation"]), dict(b["simulation"])
+    sim_a.pop("finish_x", None), sim_b.pop("finish_x", None)
+    assert sim_a == sim_b
+    assert b["ground"]["terrain"] == "stairs" and b["adaptation"]["enabled"]
+    assert a["ground"]["terrain"] == "flat" and not a.get("adaptation", {}).get("enabled")
