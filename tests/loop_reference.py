@@ -68,6 +68,8 @@ CASES = {
     "forward_model_1s": lambda: _sim_case(_load("flat_walk.toml", **{"stability.prediction":
                                                                      "forward_model"}), 1.0),
     "forward_model_batch": _forward_batch,
+    # the environment adaptation block on: stage F23's approach and first treads (8 cm stair)
+    "stairs_f23_climb_6s": lambda: _sim_case(_load("identified/stairs_f23.toml"), 6.0),
     "analytic_euler": _analytic_case,
 }
 
