@@ -93,7 +93,8 @@ def test_the_stair_pair_shares_the_flat_pairs_parameter_set(flat, stairs):
     for section in sorted(set(a) - stair_only):
         assert a[section] == b[section], section
     sim_a, sim_b = dict(a["simulation"]), dict(b["simulation"])
-    sim_a.pop("finish_x", None), sim_b.pop("finish_x", None)
+    sim_a.pop("finish_x", None)
+    sim_b.pop("finish_x", None)
     assert sim_a == sim_b
     assert b["ground"]["terrain"] == "stairs" and b["adaptation"]["enabled"]
     assert a["ground"]["terrain"] == "flat" and not a.get("adaptation", {}).get("enabled")

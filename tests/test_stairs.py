@@ -645,7 +645,6 @@ def test_approach_slowdown_lowers_the_set_speed_over_the_approach_lead():
     assert S0.adapt_dv[0] == S0.adapt_cmd[0] == pytest.approx(2.0 * 0.015)
 
 
-
 def test_approach_slowdown_lead_sets_its_own_lead_apart_from_the_regulation():
     """approach_slowdown_lead moves where the set speed is lowered, not where the approach
     regulation adjusts the steps: from 2.5 m before the riser the slowdown acts alone, inside
@@ -665,6 +664,7 @@ def test_approach_slowdown_lead_sets_its_own_lead_apart_from_the_regulation():
     _step(P, S, X)  # a touch-down inside both: the regulation's command, then the slowdown
     assert S.adapt_dv[0] == pytest.approx(2.0 * 0.015 - 0.3)
     assert _block(approach_lead=1.5)[0].approach_slowdown_lead[0] == 1.5  # absent: approach_lead
+
 
 def test_stair_speed_lowers_the_set_speed_on_the_stairs_with_the_mode_level():
     """From the first riser on dv = -stair_slowdown * the stair mode's level (the stability

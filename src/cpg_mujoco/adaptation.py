@@ -218,7 +218,7 @@ SCHEMA = {
         # the climb's slower set speed on the level brakes a walker the level gait carries
         # faster: eq. 5 runs tau_s to its ceiling); to be identified (0: no effect)
         "landing_speed": _f(-1.0, 1.0, "m/s", default=0.0, optional=True),
-        # the approach speed: over the approach regulation's lead (the COG within approach_lead
+        # the approach speed: over its lead (the COG within approach_slowdown_lead, below,
         # before the first riser) the set speed is lowered by approach_slowdown as well, so that
         # a walker whose level set speed is the flat pair's meets the first riser at the climb's
         # slower one (docs/stairs.md, "F16's adaptation on the flat pair's gait"); 0: no effect
