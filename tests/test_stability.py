@@ -87,3 +87,35 @@ def test_brake_gate_selects_the_feet_the_braking_torque_acts_on():
     S.grf[0, 0, 1] = 300.0
     brake(0, P, S, X)
     assert not X.brake.any()
+
+
+def test_eq5_is_held_while_the_adaptation_block_flags_it():
+    """stability.update: at a control instant eq. 5 moves tau_s (here, a COG faster than the
+    band); with adapt_hold = 1 (the adaptation block's landing_tau_hold) tau_s stays, while the
+    prediction goes on."""
+    from pathlib import Path
+
+    from cpg_mujoco import scenario, stability
+
+    root = Path(__file__).resolve().parents[1]
+    sc = scenario.load(root / "scenarios" / "flat_walk.toml")
+    P = stability.PARAMS(*(np.asarray(v, float if k not in stability.PARAMS.INTS else np.int64)[None]
+                           for k, v in zip(stability.PARAMS._fields, stability.pack(sc, None))))
+    update = getattr(stability.update, "py_func", stability.update)
+    fast = P.v_upper[0] + 0.5
+
+    def run(hold):
+        init = stability.initial(sc)
+        S = type("S", (), {k: np.asarray(v, float)[None] for k, v in init.items()})
+        S.adapt_dv, S.adapt_hold = np.zeros(1), np.array([float(hold)])
+        S.step = np.zeros(1, np.int64)
+        X = type("X", (), dict(cog_v=np.array([fast, 0.0])))
+        for k in range(3 * int(P.update[0])):
+            S.step[0] = k
+            update(0, P, S, X, sc["simulation.timestep"])
+        return S
+
+    moved, held = run(0), run(1)
+    assert moved.tau_s[0] > sc["stability.tau_s_initial"]
+    assert held.tau_s[0] == sc["stability.tau_s_initial"]
+    assert held.v_p[0] == pytest.approx(moved.v_p[0]) and held.v_p[0] == pytest.approx(fast)

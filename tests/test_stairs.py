@@ -758,6 +758,37 @@ def test_landing_speed_raises_the_set_speed_from_the_first_step_on_the_landing()
     assert S0.adapt_top[0, 0] == 1.0 and S0.adapt_dv[0] == pytest.approx(-0.1 * S0.adapt_mode[0])
 
 
+def test_landing_speed_ramp_lowers_dv_back_to_zero_over_the_landing():
+    """landing_speed_ramp: dv = landing_speed (1 - d / ramp), d the COG past the last riser,
+    clipped to 0..1; default 0: landing_speed all along the landing."""
+    assert _block()[0].landing_speed_ramp[0] == 0.0
+    P, S, X = _block(landing_speed=-0.4, landing_speed_ramp=2.0, mode_tau=0.01, mode_exit=2.0)
+    X.heel_x[:], X.toe_x[:] = [TOP - 0.3, TOP - 0.6], [TOP - 0.05, TOP - 0.35]
+    X.cog_x[0] = TOP - 0.2
+    _step_onto(P, S, X, 1, TOP + 0.05)  # the first step on the landing, the COG before the riser
+    assert S.adapt_dv[0] == pytest.approx(-0.4)
+    X.cog_x[0] = TOP + 0.5
+    _step(P, S, X)
+    assert S.adapt_dv[0] == pytest.approx(-0.4 * 0.75)
+    X.cog_x[0] = TOP + 2.5
+    _step(P, S, X)
+    assert S.adapt_dv[0] == 0.0
+
+
+def test_landing_tau_hold_flags_the_landing_stretch_where_eq5_is_held():
+    """adapt_hold is 1 while the COG is within landing_tau_hold past the last riser (the
+    stability controller keeps tau_s then), else 0; default 0: never."""
+    P0, S0, X0 = _block()
+    X0.cog_x[0] = TOP + 0.1
+    _step(P0, S0, X0)
+    assert P0.landing_tau_hold[0] == 0.0 and S0.adapt_hold[0] == 0.0
+    P, S, X = _block(landing_tau_hold=0.5)
+    for x, held in ((TOP - 0.1, 0.0), (TOP + 0.1, 1.0), (TOP + 0.49, 1.0), (TOP + 0.5, 0.0)):
+        X.cog_x[0] = x
+        _step(P, S, X)
+        assert S.adapt_hold[0] == held, x
+
+
 def test_stances_judge_where_the_foot_stands_at_mid_stance():
     """stairs.stances: the right foot stands (global state 1: right on, left off) once wholly on
     tread 2 and once bridging riser 3 (heel on tread 2, toe on tread 3); a 0.05 s touch is no
@@ -1041,6 +1072,36 @@ def test_stance_hips_on_a_tread_share_the_pelvis_pitch_hold():
     X.heel_x[1], X.toe_x[1], X.heel_z[1], X.toe_z[1] = 3.30, 3.55, 0.34, 0.34  # left on tread 2
     row = _place(P, S, X, io, L)
     assert row[1] == pytest.approx(want / 2) and row[2] == pytest.approx(want / 2)
+
+
+def test_pelvis_hold_fades_out_over_the_landing_toward_its_landing_pitch():
+    """landing_pelvis_fade: past the landing's first tread length the hold goes on for the feet
+    within the fade, gains times w = 1 - (x_cg - end) / fade and target w pelvis_pitch + (1 - w)
+    landing_pelvis_pitch; at w = 0 and beyond the fade, no hold. Default 0: none past the end."""
+    kt, bt, target, land = 1000.0, 100.0, 0.05, -0.2
+    end = TOP + 0.28
+    P, S, X, io, L = _place_block(pelvis_pitch_stiffness=kt, pelvis_pitch_damping=bt,
+                                  pelvis_pitch=target)
+    assert P.landing_pelvis_fade[0] == 0.0 and P.landing_pelvis_pitch[0] == target
+    X.th[1], X.dth[1] = 0.5 * math.pi + 0.3, 0.4
+    X.heel_x[0], X.toe_x[0] = end + 0.3, end + 0.55  # right on the landing past the end
+    X.heel_z[0] = X.toe_z[0] = 9 * 0.17 + 0.17
+    X.cog_x[0] = end + 0.5
+    assert not _place(P, S, X, io, L).any()
+    P, S, X, io, L = _place_block(pelvis_pitch_stiffness=kt, pelvis_pitch_damping=bt,
+                                  pelvis_pitch=target, landing_pelvis_fade=2.0,
+                                  landing_pelvis_pitch=land)
+    X.th[1], X.dth[1] = 0.5 * math.pi + 0.3, 0.4
+    X.heel_x[0], X.toe_x[0] = end + 0.3, end + 0.55
+    X.heel_z[0] = X.toe_z[0] = 9 * 0.17 + 0.17
+    X.cog_x[0] = end + 0.5
+    w = 0.75
+    want = -w * (kt * (0.3 - (w * target + (1 - w) * land)) + bt * 0.4)
+    row = _place(P, S, X, io, L).copy()
+    assert row[1] == pytest.approx(want)
+    assert row[[0, 2, 3, 4, 5, 6]].tolist() == [0.0] * 6
+    X.cog_x[0] = end + 2.0  # w = 0: handed over
+    assert not _place(P, S, X, io, L).any()
 
 
 def test_trailing_leg_swing_drive_starts_once_the_leading_foot_stands_a_step_higher():

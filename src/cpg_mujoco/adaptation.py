@@ -48,7 +48,10 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   the stance hip takes the swing hip's torque off the pelvis (`foot_hip_balance`; SIMBICON,
   Yin, Loken & van de Panne, ACM Trans. Graph. 26(3):105, 2007); a stance foot on a tread with
   the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`;
-  on the treads alone, not the landing, knee torque `support_knee_treads` besides).
+  on the treads alone, not the landing, knee torque `support_knee_treads` besides); the stance
+  hips on a tread hold the pelvis's pitch (`pelvis_pitch_*`), and past the landing's first tread
+  length that hold fades out over `landing_pelvis_fade` m of the COG toward
+  `landing_pelvis_pitch`, the level gait's pelvis pitch.
 - the trailing leg's swing: while a foot stands below the other foot, which has stood
   `trail_delay` s on a higher step of the stairs: hip flexor += `trail_hip`, knee flexor +=
   `trail_knee`, ankle extensor += `trail_ankle` (the push-off), until it lifts off: a swing
@@ -93,7 +96,10 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   climb (one tread per step: the tread times the step rate) where the approach's set speed would
   leave its brake off over the climb and eq. 5 would run tau_s down to 0 and hold it there.
 - the landing speed: from the first step set down on the landing (the foot's heel past the last
-  riser) dv = `landing_speed` (0: no effect), the set speed raised back toward the level gait's.
+  riser) dv = `landing_speed` (0: no effect), the set speed raised back toward the level gait's;
+  ramped out to 0 over the landing's first `landing_speed_ramp` m of the COG (0: no ramp); and
+  while the COG is within `landing_tau_hold` m past the last riser eq. 5 is held (adapt_hold,
+  read by stability.update; 0: never).
 - the stumbling corrective reaction: while a foot's toe is caught at a riser's nosing (its sole
   point within `trip_zone` before the riser's face and within `trip_zone` below its edge) and
   the other foot is on the ground, and for `trip_hold` s after:
@@ -218,6 +224,17 @@ SCHEMA = {
         # the climb's slower set speed on the level brakes a walker the level gait carries
         # faster: eq. 5 runs tau_s to its ceiling); to be identified (0: no effect)
         "landing_speed": _f(-1.0, 1.0, "m/s", default=0.0, optional=True),
+        # the landing speed ramped out: dv = landing_speed (1 - d / landing_speed_ramp), d the
+        # COG's distance past the last riser (clipped to 0..1), the set speed back at the level
+        # gait's once the COG is that far on the landing (the climb arrives slow and the level
+        # gait leaves it at its own speed; docs/stairs.md, "The pelvis handed over on the
+        # landing"). 0: a step, landing_speed all along
+        "landing_speed_ramp": _f(0.0, 10.0, "m", default=0.0, optional=True),
+        # eq. 5 held on the landing: while the COG is within landing_tau_hold past the last
+        # riser the stability controller keeps tau_s (the climb's last step stalls the COG, and
+        # eq. 5 would run tau_s to its floor there, to leave the level gait unbraked when it
+        # speeds up; docs/stairs.md, "The pelvis handed over on the landing"). 0: no effect
+        "landing_tau_hold": _f(0.0, 10.0, "m", default=0.0, optional=True),
         # the approach speed: over its lead (the COG within approach_slowdown_lead, below,
         # before the first riser) the set speed is lowered by approach_slowdown as well, so that
         # a walker whose level set speed is the flat pair's meets the first riser at the climb's
@@ -281,6 +298,14 @@ SCHEMA = {
         "pelvis_pitch_stiffness": _f(0.0, 1e4, "N m/rad", default=0.0, optional=True),
         "pelvis_pitch_damping": _f(0.0, 1e3, "N m s/rad", default=0.0, optional=True),
         "pelvis_pitch": _f(-0.5, 0.5, "rad", default=0.0, optional=True),
+        # the pelvis handed over to the level gait on the landing: past the landing's first tread
+        # length the hold goes on for the feet on the ground within `landing_pelvis_fade` more,
+        # its gains scaled by w = 1 - (x_cg - that end) / landing_pelvis_fade (clipped to 0..1)
+        # and its target moved from pelvis_pitch to `landing_pelvis_pitch` as w falls (absent:
+        # pelvis_pitch): the level gait walks with its pelvis pitched otherwise than the climb
+        # (docs/stairs.md, "The pelvis handed over on the landing"). 0: no effect
+        "landing_pelvis_fade": _f(0.0, 10.0, "m", default=0.0, optional=True),
+        "landing_pelvis_pitch": _f(-0.5, 0.5, "rad", default=None, optional=True),
         # the stance leg's support on a tread, in N m per m of COG height short of
         # support_height above the foot (the knee extensor moment of stair ascent, about 1 N m/kg
         # at a 17-18 cm rise: Riener et al. 2002; Protopapadaki et al. 2007); 0: no effect
@@ -370,6 +395,8 @@ class PARAMS(NamedTuple):
     approach_force_max: np.ndarray  # N, the hold's force at most
     stair_slowdown: np.ndarray  # m/s
     landing_speed: np.ndarray  # m/s
+    landing_speed_ramp: np.ndarray  # m, its ramp out on the landing (0: none)
+    landing_tau_hold: np.ndarray  # m, eq. 5 held over the landing's first stretch (0: none)
     approach_slowdown: np.ndarray  # m/s, the set speed lowered over the approach's lead
     approach_slowdown_lead: np.ndarray  # m, that lead (approach_lead where absent)
     trip_zone: np.ndarray  # m
@@ -394,6 +421,8 @@ class PARAMS(NamedTuple):
     pelvis_pitch_stiffness: np.ndarray  # N m/rad
     pelvis_pitch_damping: np.ndarray  # N m s/rad
     pelvis_pitch: np.ndarray  # rad, the pelvis's target pitch (forward positive)
+    landing_pelvis_fade: np.ndarray  # m, the hold's fade on the landing (0: none)
+    landing_pelvis_pitch: np.ndarray  # rad, the target the fade moves to
     support_knee_torque: np.ndarray  # N m/m
     support_hip_torque: np.ndarray  # N m/m
     support_knee_treads: np.ndarray  # N m/m, on the treads alone
@@ -412,7 +441,7 @@ class PARAMS(NamedTuple):
 
 
 STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_cmd",
-         "adapt_top")
+         "adapt_top", "adapt_hold")
 # adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 9) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0; 1: a
 # riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target
@@ -425,7 +454,8 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "ad
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
 # or, on the stairs, the stair speed, read by the stability controller; adapt_cmd: the approach
 # regulation's command alone (m/s, held from touch-down to touch-down); adapt_top: (3) the
-# steps set down on the landing so far, the leg of the latest, and the swings started from it
+# steps set down on the landing so far, the leg of the latest, and the swings started from it;
+# adapt_hold: 1 while eq. 5 is held (landing_tau_hold), read by the stability controller
 
 
 def pack(sc, body) -> PARAMS:
@@ -445,7 +475,9 @@ def pack(sc, body) -> PARAMS:
                   -1.0 if a["approach_spot"] is None else a["approach_spot"],
                   a["foot_force_max"] if a["approach_force_max"] is None
                   else a["approach_force_max"],
-                  a["stair_slowdown"], a["landing_speed"], a["approach_slowdown"],
+                  a["stair_slowdown"], a["landing_speed"], a["landing_speed_ramp"],
+                  a["landing_tau_hold"],
+                  a["approach_slowdown"],
                   a["approach_lead"] if a["approach_slowdown_lead"] is None
                   else a["approach_slowdown_lead"],
                   a["trip_zone"],
@@ -455,7 +487,9 @@ def pack(sc, body) -> PARAMS:
                   a["foot_stiffness"], a["foot_damping"], a["foot_lift"], a["foot_force_max"],
                   a["foot_zone"], a["foot_hip_balance"], a["foot_pitch_stiffness"],
                   a["foot_pitch_damping"], a["foot_pitch"], a["pelvis_pitch_stiffness"],
-                  a["pelvis_pitch_damping"], a["pelvis_pitch"],
+                  a["pelvis_pitch_damping"], a["pelvis_pitch"], a["landing_pelvis_fade"],
+                  a["pelvis_pitch"] if a["landing_pelvis_pitch"] is None
+                  else a["landing_pelvis_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["support_knee_treads"],
                   a["trail_delay"],
                   a["trail_hip"], a["trail_knee"], a["trail_ankle"],
@@ -496,7 +530,7 @@ def initial(sc) -> dict:
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
                 adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
                 adapt_dv=np.float64(0.0), adapt_cmd=np.float64(0.0),
-                adapt_top=np.array([0.0, -1.0, 0.0]))
+                adapt_top=np.array([0.0, -1.0, 0.0]), adapt_hold=np.float64(0.0))
 
 
 @njit(cache=True)
@@ -760,6 +794,11 @@ def drive(i, P, S, X, dt):
             S.adapt_dv[i] = -P.stair_slowdown[i] * S.adapt_mode[i]
         if P.landing_speed[i] != 0.0 and S.adapt_top[i, 0] > 0.0:
             S.adapt_dv[i] = P.landing_speed[i]
+            if P.landing_speed_ramp[i] > 0.0:
+                S.adapt_dv[i] *= 1.0 - min(max((X.cog_x[0] - top_riser)
+                                               / P.landing_speed_ramp[i], 0.0), 1.0)
+        past = X.cog_x[0] - top_riser
+        S.adapt_hold[i] = 1.0 if past >= 0.0 and past < P.landing_tau_hold[i] else 0.0
     elif (P.approach_slowdown[i] != 0.0
           and X.cog_x[0] > P.start_x[i] - P.approach_slowdown_lead[i]):
         S.adapt_dv[i] = S.adapt_cmd[i] - P.approach_slowdown[i]  # the approach speed's lead
@@ -855,12 +894,18 @@ def place(i, io, L, P, S, X):
                  trails_on_landing(X.on, X.heel_x, X.toe_x, legs, 1, top_riser,
                                    P.trail_delay[i], S.adapt_top[i, 2], P.landing_swings[i]))
     if kt != 0.0 or bt != 0.0:  # the stance hips on a tread hold the pelvis's pitch
+        fade = P.landing_pelvis_fade[i]
+        w, target, hold_end = 1.0, P.pelvis_pitch[i], end
+        if fade > 0.0:  # handed over to the level gait past the landing's first tread length
+            hold_end = end + fade
+            w = min(max(1.0 - (X.cog_x[0] - end) / fade, 0.0), 1.0)
+            target = w * P.pelvis_pitch[i] + (1.0 - w) * P.landing_pelvis_pitch[i]
         right = 0 if pre_swing[0] else stands_on_stairs(X.on[0], X.heel_x[0], X.toe_x[0],
-                                                        start, end)
+                                                        start, hold_end)
         left = 0 if pre_swing[1] else stands_on_stairs(X.on[1], X.heel_x[1], X.toe_x[1],
-                                                       start, end)
-        if right + left > 0:
-            t_pelvis = -(kt * (X.th[1] - 0.5 * math.pi - P.pelvis_pitch[i]) + bt * X.dth[1]) / (
+                                                       start, hold_end)
+        if right + left > 0 and w > 0.0:
+            t_pelvis = -w * (kt * (X.th[1] - 0.5 * math.pi - target) + bt * X.dth[1]) / (
                 right + left)
             row[1] += right * t_pelvis
             row[2] += left * t_pelvis

@@ -181,8 +181,9 @@ def update(i, P, S, X, dt):
         if S.mean_prev[i] != S.mean_prev[i]:  # first instant: no slope yet
             S.mean_prev[i] = mean
         S.v_p[i] = extrapolate(mean, S.mean_prev[i], update * dt, P.horizon[i])
-        S.tau_s[i] = adapt(S.tau_s[i], S.v_p[i] - S.adapt_dv[i], P.v_upper[i], P.v_lower[i],
-                           P.k_p[i], P.tau_s_max[i])
+        if S.adapt_hold[i] == 0.0:  # (held by the adaptation block on a stair's landing)
+            S.tau_s[i] = adapt(S.tau_s[i], S.v_p[i] - S.adapt_dv[i], P.v_upper[i],
+                               P.v_lower[i], P.k_p[i], P.tau_s_max[i])
         S.mean_prev[i] = mean
 
 
