@@ -1036,6 +1036,22 @@ def test_tread_knee_support_adds_on_the_treads_and_not_on_the_landing():
     X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = 3.02, 3.27, 0.17, 0.17
     assert _place(P, S, X, io, L)[3] == pytest.approx(-200.0 * short)
 
+def test_landing_support_carries_the_stance_support_onto_the_landing():
+    """landing_support = 2: support_knee_torque and support_hip_torque act on a stance foot up to
+    2 m past the landing's first tread length; beyond it, and by default (0) past that tread
+    length, none."""
+    end = TOP + 0.28
+    short = 1.0 - 0.8
+    for extra, at, want in ((0.0, end + 0.5, 0.0), (2.0, end + 0.5, -300.0 * short),
+                            (2.0, end + 2.1, 0.0)):
+        P, S, X, io, L = _place_block(support_knee_torque=300.0, support_hip_torque=100.0,
+                                      support_height=1.0, landing_support=extra)
+        X.heel_x[0], X.toe_x[0], X.heel_z[0], X.toe_z[0] = at - 0.125, at + 0.125, 1.7, 1.7
+        X.cog_z[0] = 1.7 + 0.8  # on the landing (10 x 0.17 m up), 0.2 m short of the height
+        row = _place(P, S, X, io, L)
+        assert row[3] == pytest.approx(want) and row[1] == pytest.approx(want / 3.0), (extra, at)
+
+
 def test_swing_foot_pitch_is_held_toward_its_target_over_a_swing_aimed_at_a_tread():
     from cpg_mujoco.body import SA_VEL
 

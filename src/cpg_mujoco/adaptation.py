@@ -48,7 +48,8 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   the stance hip takes the swing hip's torque off the pelvis (`foot_hip_balance`; SIMBICON,
   Yin, Loken & van de Panne, ACM Trans. Graph. 26(3):105, 2007); a stance foot on a tread with
   the COG low gets knee and hip extension torque (`support_knee_torque`, `support_hip_torque`;
-  on the treads alone, not the landing, knee torque `support_knee_treads` besides); the stance
+  on the treads alone, not the landing, knee torque `support_knee_treads` besides; carried
+  `landing_support` m farther onto the landing than its first tread length); the stance
   hips on a tread hold the pelvis's pitch (`pelvis_pitch_*`), and past the landing's first tread
   length that hold fades out over `landing_pelvis_fade` m of the COG toward
   `landing_pelvis_pitch`, the level gait's pelvis pitch.
@@ -316,6 +317,13 @@ SCHEMA = {
         # landing's keys were identified with it: the pull-up a higher rise asks (docs/stairs.md,
         # "The trailing leg waits for the COG"). 0: no effect
         "support_knee_treads": _f(0.0, 1e5, "N m/m", default=0.0, optional=True),
+        # the stance support carried onto the landing: support_knee_torque and support_hip_torque
+        # act for the feet on the ground within landing_support m past the landing's first tread
+        # length as well (the climb hands the level gait a crouch, its knees and hips more flexed
+        # than the level gait's, that the level gait does not leave within the landing; the
+        # support extends the stance leg while the COG is below support_height; docs/stairs.md,
+        # "The pelvis handed over on the landing"). 0: up to the first tread length alone
+        "landing_support": _f(0.0, 10.0, "m", default=0.0, optional=True),
         # the trailing leg's swing, started from the stairs: once the leading foot has stood
         # `trail_delay` s on a higher step, drive to the trailing leg's hip and knee flexors and
         # ankle extensor (push-off) until it lifts off: stage F1's walker freezes in double
@@ -426,6 +434,7 @@ class PARAMS(NamedTuple):
     support_knee_torque: np.ndarray  # N m/m
     support_hip_torque: np.ndarray  # N m/m
     support_knee_treads: np.ndarray  # N m/m, on the treads alone
+    landing_support: np.ndarray  # m, the support carried that far onto the landing
     trail_delay: np.ndarray  # s
     trail_hip: np.ndarray  # drive
     trail_knee: np.ndarray  # drive
@@ -491,6 +500,7 @@ def pack(sc, body) -> PARAMS:
                   a["pelvis_pitch"] if a["landing_pelvis_pitch"] is None
                   else a["landing_pelvis_pitch"],
                   a["support_knee_torque"], a["support_hip_torque"], a["support_knee_treads"],
+                  a["landing_support"],
                   a["trail_delay"],
                   a["trail_hip"], a["trail_knee"], a["trail_ankle"],
                   -math.inf if a["trail_cog"] is None else a["trail_cog"],
@@ -914,7 +924,8 @@ def place(i, io, L, P, S, X):
         mid = 0.5 * (X.heel_x[leg] + X.toe_x[leg])
         low = min(X.heel_z[leg], X.toe_z[leg])
         if X.on[leg] != 0:
-            on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start, end)
+            on_stairs = stands_on_stairs(X.on[leg], X.heel_x[leg], X.toe_x[leg], start,
+                                         end + P.landing_support[i])
             if (ks != 0.0 or hs != 0.0 or kst != 0.0) and on_stairs and not pre_swing[leg]:
                 short = P.support_height[i] - (X.cog_z[0] - low)
                 if short > 0.0:
