@@ -119,3 +119,27 @@ def test_eq5_is_held_while_the_adaptation_block_flags_it():
     assert moved.tau_s[0] > sc["stability.tau_s_initial"]
     assert held.tau_s[0] == sc["stability.tau_s_initial"]
     assert held.v_p[0] == pytest.approx(moved.v_p[0]) and held.v_p[0] == pytest.approx(fast)
+
+
+def test_forward_model_eq5_is_held_as_the_extrapolating_one_is():
+    """stability.forward_update (prediction "forward_model"): eq. 5 moves tau_s from the forward
+    model's v_p, and keeps it while adapt_hold = 1, as stability.update does."""
+    from types import SimpleNamespace
+
+    from cpg_mujoco import stability
+
+    p = SimpleNamespace(horizon=[0.2], v_upper=[1.0], v_lower=[0.9], k_p=[10.0],
+                        tau_s_max=[100.0])
+
+    def run(hold):
+        state = SimpleNamespace(v_p=np.zeros(1), tau_s=np.array([30.0]), adapt_dv=np.zeros(1),
+                                adapt_hold=np.array([float(hold)]))
+        sim = SimpleNamespace(params=SimpleNamespace(stability=p), state=state, dt=0.001,
+                              predict_forward=lambda i, steps: 1.5)
+        stability.forward_update(sim, 0)
+        return state
+
+    moved, held = run(0), run(1)
+    assert moved.tau_s[0] == pytest.approx(adapt(30.0, 1.5, 1.0, 0.9, 10.0, 100.0))
+    assert moved.tau_s[0] > 30.0 and held.tau_s[0] == 30.0
+    assert held.v_p[0] == moved.v_p[0] == 1.5

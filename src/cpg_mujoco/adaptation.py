@@ -802,12 +802,11 @@ def drive(i, P, S, X, dt):
         S.adapt_dv[i] = 0.0
         if P.stair_slowdown[i] != 0.0:
             S.adapt_dv[i] = -P.stair_slowdown[i] * S.adapt_mode[i]
+        past = X.cog_x[0] - top_riser  # the COG past the last riser
         if P.landing_speed[i] != 0.0 and S.adapt_top[i, 0] > 0.0:
             S.adapt_dv[i] = P.landing_speed[i]
             if P.landing_speed_ramp[i] > 0.0:
-                S.adapt_dv[i] *= 1.0 - min(max((X.cog_x[0] - top_riser)
-                                               / P.landing_speed_ramp[i], 0.0), 1.0)
-        past = X.cog_x[0] - top_riser
+                S.adapt_dv[i] *= 1.0 - min(max(past / P.landing_speed_ramp[i], 0.0), 1.0)
         S.adapt_hold[i] = 1.0 if past >= 0.0 and past < P.landing_tau_hold[i] else 0.0
     elif (P.approach_slowdown[i] != 0.0
           and X.cog_x[0] > P.start_x[i] - P.approach_slowdown_lead[i]):

@@ -208,5 +208,6 @@ def forward_update(sim, i: int) -> None:
     p = sim.params.stability
     vp = sim.predict_forward(i, max(1, int(round(p.horizon[i] / sim.dt))))
     sim.state.v_p[i] = vp
-    sim.state.tau_s[i] = adapt(sim.state.tau_s[i], vp - sim.state.adapt_dv[i], p.v_upper[i],
-                               p.v_lower[i], p.k_p[i], p.tau_s_max[i])
+    if sim.state.adapt_hold[i] == 0.0:  # (held by the adaptation block, as in update)
+        sim.state.tau_s[i] = adapt(sim.state.tau_s[i], vp - sim.state.adapt_dv[i], p.v_upper[i],
+                                   p.v_lower[i], p.k_p[i], p.tau_s_max[i])
