@@ -1005,6 +1005,23 @@ def test_the_last_step_of_the_approach_aims_at_its_spot_and_is_held_there():
     assert not _place(P, S, X, io, L).any()
 
 
+def test_the_approach_hold_is_released_near_the_floor_by_its_height():
+    """approach_spot_height = 0.03: the last approach step's hold pushes while the foot's lower
+    sole point is 3 cm or more above the floor, and not below; absent, at any height."""
+    kw = dict(foot_stiffness=1000.0, foot_damping=10.0, foot_force_max=1e3, foot_zone=0.1,
+              foot_hip_balance=1.0, approach_spot=0.15)
+    for height, low, pushes in ((0.03, 0.05, True), (0.03, 0.02, False), (0.0, 0.0, True)):
+        P, S, X, io, L = _place_block(approach_spot_height=height, **kw)
+        X.heel_x[:] = [2.3, 1.85]
+        X.toe_x[:] = X.heel_x + 0.25
+        _step(P, S, X)
+        X.on[1] = 0  # the left lifts off toward the spot (midpoint 2.725)
+        _step(P, S, X)
+        X.heel_x[1], X.toe_x[1] = 2.575, 2.825  # midpoint 2.7, within the zone, 25 mm short
+        X.heel_z[1], X.toe_z[1] = low + 0.01, low
+        assert _place(P, S, X, io, L).any() == pushes, (height, low)
+
+
 def test_stance_support_torque_extends_the_knee_on_a_tread_and_nothing_is_on_by_default():
     P, S, X, io, L = _place_block(support_knee_torque=300.0, support_hip_torque=100.0,
                                   support_height=1.0)

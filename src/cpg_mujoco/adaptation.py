@@ -215,6 +215,12 @@ SCHEMA = {
         # placement spring is stiff enough to place a foot to a centimetre, which on the level
         # throws a fast swing forward)
         "approach_force_max": _f(0.0, 2e3, "N", default=None, optional=True),
+        # that hold released near the floor: it pushes only while the foot's lower sole point is
+        # at least approach_spot_height above the floor. A spot beyond the swing leg's reach
+        # leaves the foot hanging just above the floor with the spring at its clip, and the
+        # stance hip's share of its torque (foot_hip_balance) then throws the body forward
+        # (docs/stairs.md, "The spot out of reach"). Absent or 0: pushes all through the swing
+        "approach_spot_height": _f(0.0, 0.3, "m", default=0.0, optional=True),
         # the stair speed: on the stairs (the COG past the first riser) the set speed the
         # stability controller regulates is lowered by stair_slowdown times the stair mode's
         # level (a climb's horizontal speed is the tread times the step rate, slower than the
@@ -401,6 +407,7 @@ class PARAMS(NamedTuple):
     approach_bias: np.ndarray  # m
     approach_spot: np.ndarray  # m, the last approach toe's gap to the first riser (-1: none)
     approach_force_max: np.ndarray  # N, the hold's force at most
+    approach_spot_height: np.ndarray  # m, the hold released below this foot height (0: never)
     stair_slowdown: np.ndarray  # m/s
     landing_speed: np.ndarray  # m/s
     landing_speed_ramp: np.ndarray  # m, its ramp out on the landing (0: none)
@@ -483,7 +490,7 @@ def pack(sc, body) -> PARAMS:
                   a["approach_lead"], a["approach_bias"],
                   -1.0 if a["approach_spot"] is None else a["approach_spot"],
                   a["foot_force_max"] if a["approach_force_max"] is None
-                  else a["approach_force_max"],
+                  else a["approach_force_max"], a["approach_spot_height"],
                   a["stair_slowdown"], a["landing_speed"], a["landing_speed_ramp"],
                   a["landing_tau_hold"],
                   a["approach_slowdown"],
@@ -937,6 +944,9 @@ def place(i, io, L, P, S, X):
         spot = g[8] != math.inf  # the approach's last step, held behind its spot
         if spot:
             if mid <= g[8] - P.foot_zone[i]:
+                continue
+            h = P.approach_spot_height[i]
+            if h > 0.0 and low < h:  # released near the floor (the approach is the floor)
                 continue
         elif g[2] == 0.0 or target == math.inf or target < start:
             continue
