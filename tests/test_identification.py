@@ -11,8 +11,8 @@ import pytest
 
 from conftest import ROOT
 from cpg_mujoco import scenario
-from cpg_mujoco.identification import (current_values, load_search, run_search,
-                                       set_parameters)
+from cpg_mujoco.identification import (Parameter, current_values, is_integer_key, load_search,
+                                       run_search, set_parameters)
 
 SEARCH = f"""
 [search]
@@ -55,6 +55,19 @@ def test_parameter_keys_and_ties(search_file):
     assert current_values(cfg.base, cfg.parameters) == pytest.approx([5.5, 60.0, -1.0])
     tied = set_parameters(cfg.base, [type(cfg.parameters[0])("V", ("stability.V[*]",), 0, 2)], [1.7])
     assert tied["stability.V"] == [1.7] * 6
+
+
+def test_an_integer_key_takes_the_candidate_rounded_half_up():
+    assert is_integer_key("adaptation.landing_swings") and is_integer_key("adaptation.mode_exit_steps")
+    assert not is_integer_key("adaptation.foot_damping") and not is_integer_key("stability.V[*]")
+    assert not is_integer_key("adaptation.no_such_key")
+    base = scenario.load(ROOT / "scenarios" / "identified" / "stairs_f28.toml")  # landing_swings 2
+    swings = [Parameter("swings", ("adaptation.landing_swings",), 0.0, 10.0)]
+    for value, want in ((9.6, 10), (2.5, 3), (2.49, 2), (0.0, 0)):
+        got = set_parameters(base, swings, [value])["adaptation.landing_swings"]
+        assert got == want and isinstance(got, int)
+    with pytest.raises(scenario.ScenarioError, match="landing_swings"):
+        set_parameters(base, swings, [10.6])  # rounds to 11, past the key's range
 
 
 def test_search_stays_in_bounds_and_writes_a_scenario_with_provenance(search_file, tmp_path):

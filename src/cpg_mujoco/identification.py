@@ -5,6 +5,8 @@ A search file names a base scenario, the scenario keys to search with their boun
 (cpg_mujoco.objective) and the search settings. Keys are dotted scenario keys with optional list
 indices: ``neurons.u0``, ``torques.gain.hip``, ``neurons.weights[2][4]``, ``stability.V[*]`` (all
 entries tied to one value); a table ``{keys = [...], bounds = [lo, hi]}`` ties several keys.
+An integer key of the scenario schema (a count: ``adaptation.landing_swings``) takes each
+candidate's value rounded half up. A searched key must be in the base scenario's data.
 
 The search works in normalised coordinates (each parameter's bounds mapped to [0, 1], CMA-ES
 bounded to that box), starts from the base scenario's values, and evaluates each generation's
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import os
 import pickle
 import re
@@ -115,13 +118,28 @@ def _targets(data: dict, key: str) -> list[tuple[list, object]]:
     return out
 
 
+def is_integer_key(key: str) -> bool:
+    """Whether a scenario key holds an integer (an "int" entry of the scenario schema: a count of
+    steps or swings); False for a key the schema does not name as such."""
+    node = scenario_mod.schema()
+    for part in _split(key):
+        if isinstance(part, int) or part == "*":
+            continue
+        if not isinstance(node, dict) or part not in node:
+            return False
+        node = node[part]
+    return getattr(node, "kind", None) == "int"
+
+
 def set_parameters(base: scenario_mod.Scenario, params: list[Parameter], values) -> scenario_mod.Scenario:
-    """The base scenario with each parameter's keys set to its value, validated."""
+    """The base scenario with each parameter's keys set to its value, validated. An integer key
+    (is_integer_key) takes the value rounded half up: CMA-ES searches its real relaxation."""
     data = copy.deepcopy(base.data)
     for p, v in zip(params, values):
         for key in p.keys:
+            value = math.floor(float(v) + 0.5) if is_integer_key(key) else float(v)
             for container, idx in _targets(data, key):
-                container[idx] = float(v)
+                container[idx] = value
     return scenario_mod.from_dict(data, base.path)
 
 
