@@ -49,15 +49,16 @@ PASSING = {"speed", "cadence", "stance_fraction", "flight_intervals", "thigh_exc
 
 
 @pytest.mark.slow  # 20 + 20 starts at dt 0.05 ms: about a minute on 2 cores
-def test_stair_pair_f34_climbs_and_walks_the_landing_and_its_twin_falls_on_the_stair():
-    # README, "Stairs": stage F34 climbs the 8 cm stair and walks 10 m along the landing from 16
+def test_stair_pair_f35_climbs_and_walks_the_landing_and_its_twin_falls_on_the_stair():
+    # README, "Stairs": stage F35 climbs the 8 cm stair and walks 10 m along the landing from 18
     # of seeds 0-19 at 0.01 rad; its twin without the controller falls on the stair in 20 of 20.
     from cpg_mujoco.experiments import perturbed_starts
 
-    on = perturbed_starts(scenario.load(SC / "identified" / "stairs_f34.toml"), n=20, sigma=0.01,
+    on = perturbed_starts(scenario.load(SC / "identified" / "stairs_f35.toml"), n=20, sigma=0.01,
                           duration=30.0)
-    assert on["climbed"] >= 15 and all(r["finish_time"] for r in on["runs"] if r["climbed"])
-    off = perturbed_starts(scenario.load(SC / "identified" / "stairs_f34_no_stability.toml"), n=20,
+    assert on["climbed"] >= 17 and on["bad_landings"] == 0
+    assert all(r["finish_time"] for r in on["runs"] if r["climbed"])
+    off = perturbed_starts(scenario.load(SC / "identified" / "stairs_f35_no_stability.toml"), n=20,
                            sigma=0.01, duration=10.0)
     assert off["climbed"] == 0
     assert all(r["cause"] and r["cause"] != "diverged" and 3.0 <= r["distance"] <= 4.0
