@@ -118,17 +118,12 @@ def _targets(data: dict, key: str) -> list[tuple[list, object]]:
     return out
 
 
-def is_integer_key(key: str) -> bool:
-    """Whether a scenario key holds an integer (an "int" entry of the scenario schema: a count of
-    steps or swings); False for a key the schema does not name as such."""
-    node = scenario_mod.schema()
-    for part in _split(key):
-        if isinstance(part, int) or part == "*":
-            continue
-        if not isinstance(node, dict) or part not in node:
-            return False
-        node = node[part]
-    return getattr(node, "kind", None) == "int"
+def is_integer_key(key: str, data: dict | None = None) -> bool:
+    """Whether a scenario key holds an integer (an "int" entry of the scenario schema of a
+    scenario like `data`: a count of steps or swings); False for a key the schema does not name
+    as such."""
+    spec = scenario_mod.spec_of(data or {}, _split(key))
+    return spec is not None and spec.kind == "int"
 
 
 def set_parameters(base: scenario_mod.Scenario, params: list[Parameter], values) -> scenario_mod.Scenario:
@@ -137,7 +132,7 @@ def set_parameters(base: scenario_mod.Scenario, params: list[Parameter], values)
     data = copy.deepcopy(base.data)
     for p, v in zip(params, values):
         for key in p.keys:
-            value = math.floor(float(v) + 0.5) if is_integer_key(key) else float(v)
+            value = math.floor(float(v) + 0.5) if is_integer_key(key, data) else float(v)
             for container, idx in _targets(data, key):
                 container[idx] = value
     return scenario_mod.from_dict(data, base.path)

@@ -257,14 +257,22 @@ class Scenario:
         return from_dict(data, self.path)
 
 
-def _declared(data: dict, parts: list[str]) -> bool:
-    """Whether the schema declares the dotted key `parts` (an optional key a file left out)."""
+def spec_of(data: dict, parts: list) -> Spec | None:
+    """The schema's Spec of the dotted key `parts` in a scenario like `data` (list indices, int
+    or "*", are skipped: a vector's entries share its Spec); None where it declares none."""
     node: Any = _schema_for(data)
     for part in parts:
+        if isinstance(part, int) or part == "*":
+            continue
         if not isinstance(node, dict) or part not in node:
-            return False
+            return None
         node = node[part]
-    return isinstance(node, Spec)
+    return node if isinstance(node, Spec) else None
+
+
+def _declared(data: dict, parts: list[str]) -> bool:
+    """Whether the schema declares the dotted key `parts` (an optional key a file left out)."""
+    return spec_of(data, parts) is not None
 
 
 def variant(sc) -> str:
