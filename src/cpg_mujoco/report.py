@@ -103,6 +103,7 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
     rows.append(("gait scorecard against human norms: every feature in range",
                  f"{n_pass}/{len(card['features'])}" + (f" (fails: {', '.join(failed)})" if failed
                                                         else ""), not failed))
+    rows += _stair_checks(r)
     tg = r["taga_ground"]
     rows.append((f"walk on Taga's spring-damper ground for {tg['duration']:.0f} s",
                  f"{tg['distance']:.1f} m" + (f", fell at {tg['fall_time']:.1f} s" if tg["fell"]
@@ -123,6 +124,33 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
     return rows
 
 
+def _stair_text(g: dict) -> str:
+    return (f"{g['scenario']}: {g['count']} steps of {100 * g['rise']:g} x {100 * g['tread']:g} cm, "
+            f"dt {1e3 * g['timestep']:g} ms")
+
+
+def _stair_checks(r: dict) -> list[tuple[str, str, bool]]:
+    """The stair pair's perturbed starts (climb all steps and walk the landing with no bad
+    landing: >= 90% with the controller, <= 10% without) and the building stair with it."""
+    rows = []
+    for s in r.get("stair_starts") or []:
+        on = s["stability_enabled"]
+        rows.append((f"{s['scenario']}: perturbed starts at {s['sigma_rad']:g} rad climb and walk "
+                     "the landing with no bad landing " + ("in >= 90%" if on else "in <= 10%"),
+                     f"{s['climbed']}/{s['n']}, {s['bad_landings']} bad landings",
+                     s["fraction_climbed"] >= 0.9 if on else s["fraction_climbed"] <= 0.1))
+    b, g = r.get("building_stairs"), r.get("building_stair")
+    if b is not None and g is not None:
+        st = b.get("stairs") or {}
+        ok = not b["fell"] and bool(st.get("reached_landing"))
+        got = (f"fell at {b['fall_time']:.2f} s after {b['distance']:.2f} m" if b["fell"]
+               else f"walked {b['distance']:.1f} m in {b['duration']:.0f} s")
+        got += f"; {st.get('steps_climbed', 0)} steps climbed"
+        rows.append((f"the building stair ({_stair_text(g)}) with the controller: climbs "
+                     "without falling", got, ok))
+    return rows
+
+
 def write_report(out: Path, r: dict, quick: bool) -> None:
     table = claims(r)
     checks = _project_checks(r)
@@ -131,6 +159,12 @@ def write_report(out: Path, r: dict, quick: bool) -> None:
           "claim beside what `cpg-walk reproduce` measured" + (" (--quick: shortened runs)" if quick
                                                                else "") + ".", "",
           "| claim (paper) | where | measured | band | result | pass |", "|---|---|---|---|---|---|"]
+    if r.get("stair_pair"):
+        md[4:4] = [f"The stair claims are measured on {_stair_text(r['stair_pair'])} and its twin "
+                   "without the controller. The paper gives no stair dimensions"
+                   + (f"; the building stair ({_stair_text(r['building_stair'])}) is one of the "
+                      "project's own checks below" if r.get("building_stair") else "")
+                   + " (docs/reproduction.md).", ""]
     for c in table:
         band = f"{c['band'][0]:g}-{c['band'][1]:g} m" if c["band"] else "-"
         md.append(f"| {c['claim']} | {c['where']} | {c['measured']} | {band} | {c['result']} | "
@@ -149,6 +183,12 @@ def write_report(out: Path, r: dict, quick: bool) -> None:
              "flat_without/scorecard.png"),
             ("gait scorecard, stairs, with the controller", "stairs_with/scorecard.png"),
             ("Taga 1991's walker (literature check)", "taga1991/stick.png")]
+    if r.get("stair_starts"):
+        md += ["", "| stair scenario | controller | sigma (rad) | climbed and walked the landing | "
+               "bad landings | median distance (m) |", "|---|---|---|---|---|---|"]
+        md += [f"| {s['scenario']} | {'on' if s['stability_enabled'] else 'off'} | "
+               f"{s['sigma_rad']:g} | {s['climbed']}/{s['n']} | {s['bad_landings']} | "
+               f"{s['median_distance']:.1f} |" for s in r["stair_starts"]]
     md += ["", "## Figures", ""]
     md += [f"![{t}]({f})" for t, f in figs if (out / f).exists()]
     md += ["", f"Made by cpg-walk reproduce in {r['elapsed_s']:.0f} s."]

@@ -11,7 +11,10 @@ resumes where it stopped; `--quick` runs a shorter version of every stage):
                               eq. 1 against MuJoCo over it (cpg-walk compare)
     taga1991                  the literature check: Taga's 1991 five-link walker with his
                               published values (docs/taga1991.md) must walk in this engine
-    stairs_with, stairs_without  the stair pair (the paper's Fig. 6 and 5) and its figure
+    stairs_with, stairs_without  the stair pair (the paper's Fig. 6 and 5, on STAIR_PAIR's
+                              stair) and its figure
+    stair_starts              perturbed-start statistics of the stair pair
+    building_stairs           the 17 x 28 cm building stair with the controller (a check)
     report                    report.md and a self-contained report.html: first the table of
                               the paper's claims beside what was measured, pass or fail
 
@@ -33,10 +36,17 @@ from .report import claims, write_report
 
 FULL = {"flat_duration": 60.0, "starts": 20, "sigmas": (0.01, 0.02, 0.05), "floquet_starts": 20,
         "taga_duration": 30.0, "compare_states": 1000, "stairs_duration": 30.0,
-        "taga1991_duration": 30.0}
+        "stair_starts": 20, "stair_sigmas": (0.01, 0.02), "taga1991_duration": 30.0}
 QUICK = {"flat_duration": 20.0, "starts": 5, "sigmas": (0.01, 0.02), "floquet_starts": 6,
          "taga_duration": 10.0, "compare_states": 100, "stairs_duration": 10.0,
-         "taga1991_duration": 10.0}
+         "stair_starts": 5, "stair_sigmas": (0.01, 0.02), "taga1991_duration": 10.0}
+
+# The stair pair of Fig. 5 and 6. The paper gives no stair dimensions. The building stair of
+# scenarios/stairs.toml (17 x 28 cm) is not climbed yet (docs/stairs.md), so the pair is the best
+# identified stage, on an 8 x 28 cm stair at dt 0.05 ms (docs/reproduction.md), and the building
+# stair runs as one of the project's own checks.
+STAIR_PAIR = ("identified/stairs_f35", "identified/stairs_f35_no_stability")
+BUILDING_STAIR = "stairs"
 
 def _scenario(name: str) -> scenario_mod.Scenario:
     return scenario_mod.load(name)  # a shipped scenario, by name (cpg_mujoco.resources)
@@ -86,8 +96,8 @@ def _starts_task(args):
     return r
 
 
-def _starts(pair, cfg, workers: int) -> list[dict]:
-    tasks = [(sc, cfg["starts"], s, cfg["flat_duration"]) for s in cfg["sigmas"] for sc in pair]
+def _starts(pair, n: int, sigmas, duration: float, workers: int) -> list[dict]:
+    tasks = [(sc, n, s, duration) for s in sigmas for sc in pair]
     if workers <= 1:
         return [_starts_task(t) for t in tasks]
     with ProcessPoolExecutor(min(workers, len(tasks)), initializer=worker_init,
@@ -155,7 +165,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     t0 = time.perf_counter()
     flat = _scenario("flat_walk")
     pair = [flat, _scenario("flat_walk_no_stability")]
-    n = 9
+    n = 11
     step = iter(range(1, n + 1))
     say = lambda msg: log(f"[{next(step)}/{n}] {msg}")  # noqa: E731
     r = {}
@@ -166,26 +176,42 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     _figure(out, ("flat_without", "flat_with"), out / "fig3_4_flat.png")
     say(f"perturbed starts ({cfg['starts']} per scenario at sigma "
         + ", ".join(f"{s:g}" for s in cfg["sigmas"]) + " rad)")
-    r["starts"] = _stage_json(out, "starts", lambda: _starts(pair, cfg, workers), log)
+    r["starts"] = _stage_json(out, "starts", lambda: _starts(pair, cfg["starts"], cfg["sigmas"],
+                                                            cfg["flat_duration"], workers), log)
     say("limit cycle (Floquet multipliers from perturbed walks)")
     r["limit_cycle"] = _stage_json(out, "limit_cycle", lambda: _limit_cycle(flat, out, cfg), log)
     say("Taga's spring-damper ground and the analytic model of eq. 1")
     r["taga_ground"] = _stage_json(out, "taga_ground", lambda: _taga(out, cfg, log), log)
     say("Taga's 1991 walker with his published values (the literature check)")
     r["taga1991"] = _bundle(out, "taga1991", _scenario("taga1991"), cfg["taga1991_duration"], log)
-    stairs = _scenario("stairs")
-    say("stairs with the stability controller")
-    r["stairs_with"] = _bundle(out, "stairs_with", stairs, cfg["stairs_duration"], log)
-    say("stairs without it")
-    r["stairs_without"] = _bundle(out, "stairs_without", _scenario("stairs_no_stability"),
-                                  cfg["stairs_duration"], log)
+    stair_pair = [_scenario(name) for name in STAIR_PAIR]
+    r["stair_pair"] = _stair_geometry(STAIR_PAIR[0], stair_pair[0])
+    say(f"stairs with the stability controller ({STAIR_PAIR[0]})")
+    r["stairs_with"] = _bundle(out, "stairs_with", stair_pair[0], cfg["stairs_duration"], log)
+    say(f"stairs without it ({STAIR_PAIR[1]})")
+    r["stairs_without"] = _bundle(out, "stairs_without", stair_pair[1], cfg["stairs_duration"],
+                                  log)
     _figure(out, ("stairs_without", "stairs_with"), out / "fig5_6_stairs.png")
+    say(f"perturbed starts on the stair ({cfg['stair_starts']} per scenario at sigma "
+        + ", ".join(f"{s:g}" for s in cfg["stair_sigmas"]) + " rad)")
+    r["stair_starts"] = _stage_json(
+        out, "stair_starts", lambda: _starts(stair_pair, cfg["stair_starts"], cfg["stair_sigmas"],
+                                             cfg["stairs_duration"], workers), log)
+    building = _scenario(BUILDING_STAIR)
+    r["building_stair"] = _stair_geometry(BUILDING_STAIR, building)
+    say(f"the building stair with the stability controller ({BUILDING_STAIR})")
+    r["building_stairs"] = _bundle(out, "building_stairs", building, cfg["stairs_duration"], log)
     say("report")
     r["elapsed_s"] = time.perf_counter() - t0
     write_report(out, r, quick)
     r["claims"] = claims(r)
     _atomic_json(out / "reproduction.json", r)
     return r
+
+
+def _stair_geometry(name: str, sc) -> dict:
+    return {"scenario": name, "rise": sc["ground.stairs.rise"], "tread": sc["ground.stairs.tread"],
+            "count": sc["ground.stairs.count"], "timestep": sc["simulation.timestep"]}
 
 
 def _taga(out: Path, cfg, log) -> dict:
