@@ -368,6 +368,38 @@ def test_climb_lean_charges_the_trunk_lean_over_the_climb_above_its_limit():
         Objective.from_table({"climb_lean_max": -1.0})
 
 
+def test_placement_share_charges_the_climb_on_the_placement_spring_above_its_limit():
+    """objective.placement_share: - w * max(0, share - placement_share_max), the share of the
+    foot placement's torque in the muscles' over the climb; a walk with no climb is not charged."""
+    from cpg_mujoco.objective import Objective, score
+
+    on = dict(distance=3.0, duration=8.0, fell=True, diverged=False, speed=0.5, upright=0.1,
+              stride_cv=0.1, stance=0.6, strides=6, placement_share=0.9)
+    plain = score(Objective(duration=10.0), on)
+    obj = Objective(duration=10.0, placement_share=20.0, placement_share_max=0.5)
+    assert score(obj, on) == pytest.approx(plain - 20.0 * 0.4)
+    assert score(obj, dict(on, placement_share=0.3)) == pytest.approx(plain)
+    assert score(obj, dict(on, placement_share=None)) == pytest.approx(plain)
+    with pytest.raises(ValueError, match="objective.placement_share_max"):
+        Objective.from_table({"placement_share_max": -0.1})
+
+
+def test_placement_share_term_is_the_climbs_share_on_a_stair_walk():
+    """walk_terms reports the climb's placement share of stairs.parts for a stair scenario."""
+    from cpg_mujoco import scenario, stairs
+    from cpg_mujoco.objective import Objective, walk_terms
+    from cpg_mujoco.simulation import Simulation
+
+    sc = scenario.load("identified/stairs_f35").with_overrides({"simulation.timestep": 2.5e-4,
+                                                               "simulation.duration": 6.0})
+    sim = Simulation(sc)
+    sim.run()
+    terms = walk_terms(sim, 0, Objective(duration=6.0, placement_share=1.0))
+    want = stairs.metrics(sim.trajectory(0), sim.bodies[0], sc)["parts"]["climb"]
+    assert want is not None and terms["placement_share"] == pytest.approx(want["placement_share"])
+    assert terms["placement_share"] > 0
+
+
 def test_step_rise_adds_each_start_over_one_step_up(flat):
     """step_rise: the score is the mean over the starts on flat ground and over one step up at
     step_x (controller on), those runs' terms reported as on_step."""

@@ -113,6 +113,12 @@ On stairs (ground.terrain = "stairs", docs/stairs.md), where the paper's second 
                  and knee are measured against the pelvis, so a search can climb with the pelvis
                  pitched far forward and pass them; the T9 search's climbers leaned 30 deg and
                  fell forward at the top, where stage T8b (17 deg) walks on (docs/stairs.md)
+    - w_placement_share * max(0, S - placement_share_max), S the adaptation block's foot
+                 placement torque at the hips and knees over the muscles' active torque there,
+                 mean |torque| over the climb (cpg_mujoco.stairs.parts' placement_share;
+                 unmeasured, no climb: 0): the placement is a virtual spring, and stage F35
+                 climbs on it, 89% of the muscles' torque (docs/stairs.md); the rhythm generator
+                 and the muscles should do the climbing
 so that a candidate earns height step by step, not by distance along the approach alone. The
 highest step reached (steps_climbed) is reported, not scored: rewarded, it bought lunges that land
 four steps up and fall (stage S2, docs/stairs.md). On flat ground these terms are 0.
@@ -176,6 +182,8 @@ class Objective:
     bad_landing: float = 0.0
     climb_lean: float = 0.0  # per rad
     climb_lean_max: float = 20.0  # deg
+    placement_share: float = 0.0  # per unit of the placement's share of the muscles' torque
+    placement_share_max: float = 0.5
     treads: float = 0.0
     bridging: float = 0.0
     placement: float = 0.0  # per m
@@ -306,7 +314,8 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         terms["scorecard"] = scorecard_mod.penalty(card, cap=obj.feature_cap)
         terms["scorecard_failed"] = [f for f, r in card["features"].items() if r["passed"] is not True]
     if obj is not None and (obj.steps > 0 or obj.bad_landing > 0 or obj.climb_lean > 0
-                            or obj.treads > 0 or obj.bridging > 0 or obj.placement > 0):
+                            or obj.treads > 0 or obj.bridging > 0 or obj.placement > 0
+                            or obj.placement_share > 0):
         st = stairs_mod.metrics(traj, body, sc) if len(traj["time"]) else None
         terms["steps_climbed"] = st["steps_climbed"] if st else 0
         terms["steps_landed"] = len(set(st["good_landing_steps"])) if st else 0
@@ -315,6 +324,8 @@ def walk_terms(sim, i: int, obj: "Objective | None" = None) -> dict:
         terms["treads_stood"] = st["stances"]["treads_stood"] if st else 0
         terms["bridging"] = st["stances"]["across_edge"] if st else 0
         terms["placement_error"] = (st["stances"]["placement_error"] if st else None) or 0.0
+        climb = (st["parts"]["climb"] if st else None) or {}
+        terms["placement_share"] = climb.get("placement_share")
     if obj is not None and obj.flight > 0:
         terms["flight"] = flight_fraction(traj, obj.tau_s_skip)
     if obj is not None and obj.effort > 0:
@@ -397,6 +408,8 @@ def score(obj: Objective, on: dict, off: dict | None = None) -> float:
         s -= obj.placement * on.get("placement_error", 0.0)
     if obj.climb_lean > 0 and on.get("climb_lean") is not None:
         s -= obj.climb_lean * max(0.0, math.radians(on["climb_lean"] - obj.climb_lean_max))
+    if obj.placement_share > 0 and on.get("placement_share") is not None:
+        s -= obj.placement_share * max(0.0, on["placement_share"] - obj.placement_share_max)
     if obj.pair and off is not None:
         d = off["distance"]
         s -= obj.off * (max(0.0, d - obj.off_distance_max) + max(0.0, obj.off_distance_min - d)
