@@ -35,9 +35,10 @@ def test_reproduce_writes_the_claim_table_and_resumes(tmp_path):
     assert "Taga 1991's walker" in md and "limit_cycle.png" in md
     # the stair claims name the stair they are measured on, and the building stair is a check
     pair = reproduce.STAIR_PAIR[0]
-    assert r["stair_pair"]["scenario"] == pair and f"measured on {pair}: 10 steps of 8 x 28 cm" in md
-    assert "the building stair (stairs: 10 steps of 17 x 28 cm, dt 0.5 ms)" in md
-    assert [s["scenario"] for s in r["stair_starts"]] == ["stairs_f35", "stairs_f35_no_stability"]
+    assert r["stair_pair"]["scenario"] == pair and f"measured on {pair} (10 steps of 8 x 28 cm, dt 0.05 ms) and its twin" in md
+    assert "the building stair, stairs (10 steps of 17 x 28 cm, dt 0.5 ms), with the controller" in md
+    names = [reproduce.scenario_mod.load(n)["meta.name"] for n in reproduce.STAIR_PAIR]
+    assert [s["scenario"] for s in r["stair_starts"]] == names
     with pytest.raises(OutputError, match="other settings"):  # a --quick folder is not resumed as full
         reproduce.reproduce(tmp_path, config=dict(TINY, starts=3), workers=1, log=logs.append)
 

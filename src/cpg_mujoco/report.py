@@ -125,8 +125,8 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
 
 
 def _stair_text(g: dict) -> str:
-    return (f"{g['scenario']}: {g['count']} steps of {100 * g['rise']:g} x {100 * g['tread']:g} cm, "
-            f"dt {1e3 * g['timestep']:g} ms")
+    return (f"{g['scenario']} ({g['count']} steps of {100 * g['rise']:g} x {100 * g['tread']:g} cm, "
+            f"dt {1e3 * g['timestep']:g} ms)")
 
 
 def _stair_checks(r: dict) -> list[tuple[str, str, bool]]:
@@ -146,7 +146,7 @@ def _stair_checks(r: dict) -> list[tuple[str, str, bool]]:
         got = (f"fell at {b['fall_time']:.2f} s after {b['distance']:.2f} m" if b["fell"]
                else f"walked {b['distance']:.1f} m in {b['duration']:.0f} s")
         got += f"; {st.get('steps_climbed', 0)} steps climbed"
-        rows.append((f"the building stair ({_stair_text(g)}) with the controller: climbs "
+        rows.append((f"the building stair, {_stair_text(g)}, with the controller: climbs "
                      "without falling", got, ok))
     return rows
 
@@ -162,7 +162,7 @@ def write_report(out: Path, r: dict, quick: bool) -> None:
     if r.get("stair_pair"):
         md[4:4] = [f"The stair claims are measured on {_stair_text(r['stair_pair'])} and its twin "
                    "without the controller. The paper gives no stair dimensions"
-                   + (f"; the building stair ({_stair_text(r['building_stair'])}) is one of the "
+                   + (f"; the building stair, {_stair_text(r['building_stair'])}, is one of the "
                       "project's own checks below" if r.get("building_stair") else "")
                    + " (docs/reproduction.md).", ""]
     for c in table:
