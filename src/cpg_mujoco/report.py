@@ -32,6 +32,22 @@ def _in(x, band) -> bool:
     return x is not None and band[0] <= x <= band[1]
 
 
+def _walk_text(m: dict) -> str:
+    """How a run ended: its fall (time, distance) or the distance it walked."""
+    return (f"fell at {m['fall_time']:.2f} s after {m['distance']:.2f} m" if m["fell"]
+            else f"walked {m['distance']:.1f} m in {m['duration']:.0f} s")
+
+
+def _climbs(m: dict | None) -> bool:
+    """A stair run climbed: no fall, and the walker reached the landing."""
+    return m is not None and not m["fell"] and bool((m.get("stairs") or {}).get("reached_landing"))
+
+
+def _target(on: bool, fraction: float) -> tuple[str, bool]:
+    """The project's perturbed-start target: >= 90% with the controller, <= 10% without."""
+    return ("in >= 90%", fraction >= 0.9) if on else ("in <= 10%", fraction <= 0.1)
+
+
 def claims(r: dict) -> list[dict]:
     """The claim table: each of CLAIMS with the measured value and pass/fail."""
     fw, fo, lc = r["flat_with"], r["flat_without"], r["limit_cycle"]
@@ -47,8 +63,7 @@ def claims(r: dict) -> list[dict]:
                    else f"did not fall ({fo['distance']:.1f} m in {fo['duration']:.0f} s)")
         elif claim.startswith("flat, with the"):
             ok = not fw["fell"]
-            got = (f"walked {fw['distance']:.1f} m in {fw['duration']:.0f} s" if ok
-                   else f"fell at {fw['fall_time']:.2f} s after {fw['distance']:.2f} m")
+            got = _walk_text(fw)
         elif claim.startswith("flat, with it"):
             ok = fl is not None and fl < 1 and pv is not None and pv < 0.02
             got = (f"largest multiplier {fl:.3f}" if fl is not None else "multiplier not measured")
@@ -60,8 +75,7 @@ def claims(r: dict) -> list[dict]:
                    f"tau_s {act['tau_s_min']:.1f}..{act['tau_s_max']:.1f} N m, at a clip "
                    f"{100 * clip:.0f}%, eq. 5 acts {ch:.2f} times/s")
         elif claim.startswith("stairs, without"):
-            climbed = sw is not None and not sw["fell"] and bool((sw.get("stairs") or {}).get(
-                "reached_landing"))
+            climbed = _climbs(sw)
             ok = so is not None and so["fell"] and _in(so["distance"], band) and climbed
             got = ("not run" if so is None else
                    f"fell at {so['fall_time']:.2f} s after {so['distance']:.2f} m" if so["fell"]
@@ -70,10 +84,8 @@ def claims(r: dict) -> list[dict]:
                 got += "; no contrast: the walk with the controller does not climb either"
         else:
             st = (sw or {}).get("stairs") or {}
-            ok = sw is not None and not sw["fell"] and bool(st.get("reached_landing"))
-            got = ("not run" if sw is None else
-                   f"fell at {sw['fall_time']:.2f} s after {sw['distance']:.2f} m" if sw["fell"]
-                   else f"walked {sw['distance']:.1f} m in {sw['duration']:.0f} s")
+            ok = _climbs(sw)
+            got = "not run" if sw is None else _walk_text(sw)
             if st:
                 got += (f"; {st.get('steps_climbed', 0)} steps climbed, "
                         f"{st.get('bad_landings', 0)} bad landings")
@@ -89,10 +101,9 @@ def _project_checks(r: dict) -> list[tuple[str, str, bool]]:
     for s in r["starts"]:
         if s["sigma_rad"] > 0.02:
             continue
-        want = (lambda f: f >= 0.9) if s["stability_enabled"] else (lambda f: f <= 0.1)
-        rows.append((f"{s['scenario']}: perturbed starts at {s['sigma_rad']:g} rad walk "
-                     + ("in >= 90%" if s["stability_enabled"] else "in <= 10%"),
-                     f"{s['walked']}/{s['n']}", want(s["fraction_walked"])))
+        target, ok = _target(s["stability_enabled"], s["fraction_walked"])
+        rows.append((f"{s['scenario']}: perturbed starts at {s['sigma_rad']:g} rad walk {target}",
+                     f"{s['walked']}/{s['n']}", ok))
     net = r["flat_with"]["rhythm_generator"]
     rows.append(("rhythm generator alone (no feedback, no body): both hip pairs oscillate",
                  f"period {net['period']:.2f} s" if net["oscillates"] else "does not oscillate",
@@ -134,20 +145,15 @@ def _stair_checks(r: dict) -> list[tuple[str, str, bool]]:
     landing: >= 90% with the controller, <= 10% without) and the building stair with it."""
     rows = []
     for s in r.get("stair_starts") or []:
-        on = s["stability_enabled"]
+        target, ok = _target(s["stability_enabled"], s["fraction_climbed"])
         rows.append((f"{s['scenario']}: perturbed starts at {s['sigma_rad']:g} rad climb and walk "
-                     "the landing with no bad landing " + ("in >= 90%" if on else "in <= 10%"),
-                     f"{s['climbed']}/{s['n']}, {s['bad_landings']} bad landings",
-                     s["fraction_climbed"] >= 0.9 if on else s["fraction_climbed"] <= 0.1))
+                     f"the landing with no bad landing {target}",
+                     f"{s['climbed']}/{s['n']}, {s['bad_landings']} bad landings", ok))
     b, g = r.get("building_stairs"), r.get("building_stair")
     if b is not None and g is not None:
-        st = b.get("stairs") or {}
-        ok = not b["fell"] and bool(st.get("reached_landing"))
-        got = (f"fell at {b['fall_time']:.2f} s after {b['distance']:.2f} m" if b["fell"]
-               else f"walked {b['distance']:.1f} m in {b['duration']:.0f} s")
-        got += f"; {st.get('steps_climbed', 0)} steps climbed"
+        got = _walk_text(b) + f"; {(b.get('stairs') or {}).get('steps_climbed', 0)} steps climbed"
         rows.append((f"the building stair, {_stair_text(g)}, with the controller: climbs "
-                     "without falling", got, ok))
+                     "without falling", got, _climbs(b)))
     return rows
 
 
