@@ -145,6 +145,10 @@ CASES = [  # (case, argv, message regex); every case exits 2
      r"--out .*is a file, not a folder"),
     ("starts --rise on flat ground", ["starts", S, "--rise", "0.1"],
      r"--rise: .* has ground\.terrain 'flat'; allowed only with stairs scenarios"),
+    ("starts --stair-shift on flat ground", ["starts", S, "--stair-shift", "0.4"],
+     r"--stair-shift: .* has ground\.terrain 'flat'; allowed only with stairs scenarios"),
+    ("starts --stair-shift too far", ["starts", "stairs", "--stair-shift", "2"],
+     r"argument --stair-shift: 2 is out of range; allowed: a number in \[0, 1\]"),
     ("starts --rise too high", ["starts", "stairs", "--rise", "0.9"],
      r"--rise: ground\.stairs\.rise: 0\.9 is out of range; allowed: a number in \(0, 0\.5\] m"),
 ]

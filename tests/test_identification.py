@@ -507,6 +507,39 @@ def test_stair_rises_add_one_walk_each_on_the_stair_with_that_rise(flat, tmp_pat
             Objective.from_table(table)
 
 
+def test_stair_shift_moves_each_start_s_stair_over_an_even_grid(flat, tmp_path):
+    """stair_shift = a: start j's stair (first riser and finish line) is moved by the j-th of
+    `starts` shifts evenly spaced over [-a, a], so the score is the mean over those stairs; it
+    needs more than one start and a stair, and says so naming the key."""
+    from cpg_mujoco.identification import evaluate_chunk
+    from cpg_mujoco.objective import (Objective, score, stair_shift_overrides, stair_shifts,
+                                      walk_terms)
+    from cpg_mujoco.simulation import Simulation
+
+    assert stair_shifts(0.4, 5) == pytest.approx([-0.4, -0.2, 0.0, 0.2, 0.4])
+    assert stair_shifts(0.4, 1) == [0.0]
+    stairs = scenario.load(ROOT / "scenarios" / "stairs.toml")
+    assert stair_shift_overrides(stairs, 0.25) == {"ground.stairs.start_x": 3.25}
+    f35 = scenario.load(ROOT / "scenarios" / "identified" / "stairs_f35.toml")
+    moved = stair_shift_overrides(f35, -0.1)
+    assert moved["simulation.finish_x"] == pytest.approx(f35["simulation.finish_x"] - 0.1)
+    assert moved["ground.stairs.start_x"] == pytest.approx(f35["ground.stairs.start_x"] - 0.1)
+    base = dict(duration=0.3, starts=2, start_sigma=0.05)
+    obj = Objective.from_table(dict(stair_shift=0.3, **base))
+    (s, terms), = evaluate_chunk([stairs], obj)
+    runs = [stairs.with_overrides({"ground.stairs.start_x": 3.0 + d,
+                                   "simulation.initial_perturbation": 0.05}) for d in (-0.3, 0.3)]
+    sim = Simulation(runs, seeds=[0, 1])  # the same two starts by hand
+    sim.run(0.3)
+    assert s == pytest.approx(np.mean([score(obj, walk_terms(sim, j, obj)) for j in (0, 1)]))
+    assert terms["starts"][0]["on"] == walk_terms(sim, 0, obj)
+    with pytest.raises(ValueError, match="objective.stair_shift.*terrain"):
+        evaluate_chunk([flat], obj)
+    for table in ({"stair_shift": 1.5}, {"stair_shift": -0.1}, {"stair_shift": 0.2, "starts": 1}):
+        with pytest.raises(ValueError, match="objective.stair_shift"):
+            Objective.from_table(table)
+
+
 def test_pair_term_charges_a_run_without_the_controller_that_does_not_fall():
     """The off run's distance is pushed into [off_min, off_max]; one that does not fall pays as if
     it went off_max further (a slow gait that covers 13 m in T without falling is not the

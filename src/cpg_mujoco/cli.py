@@ -382,9 +382,10 @@ def _starts(args) -> int:
     scenarios = []
     for p in args.scenarios:
         sc = scenario_mod.load(p)
-        if args.rise is not None and sc["ground.terrain"] != "stairs":
-            raise UsageError(f"--rise: {p} has ground.terrain {sc['ground.terrain']!r}; allowed "
-                             "only with stairs scenarios")
+        for flag, value in (("--rise", args.rise), ("--stair-shift", args.stair_shift)):
+            if value and sc["ground.terrain"] != "stairs":
+                raise UsageError(f"{flag}: {p} has ground.terrain {sc['ground.terrain']!r}; "
+                                 "allowed only with stairs scenarios")
         scenarios.append(_override(sc, {"simulation.duration": args.duration,
                                         "simulation.initial_perturbation": args.sigma,
                                         "ground.stairs.rise": args.rise}, names))
@@ -395,9 +396,11 @@ def _starts(args) -> int:
     res = []
     for sc in scenarios:
         r = perturbed_starts(sc, n=args.n, sigma=args.sigma, duration=args.duration,
-                             first_seed=args.first_seed)
+                             first_seed=args.first_seed, stair_shift=args.stair_shift)
         res.append(r)
         on = f" on a rise of {args.rise:g} m" if args.rise is not None else ""
+        if args.stair_shift:
+            on += f", the stair moved over +-{args.stair_shift:g} m"
         line = finish_x(sc)
         finish = ("" if line == math.inf else f" or to simulation.finish_x = {line:g} m "
                   f"({r['finished']} of them)")
@@ -409,6 +412,11 @@ def _starts(args) -> int:
                   f"({r['walked_landing']}/{r['n']} with bad landings allowed); "
                   f"{r['bad_landings']} bad landings of {r['landings_on_stairs']} in all "
                   f"({r['across_edge']} across an edge, {r['off_surface']} off the surface)")
+            if args.stair_shift:
+                print("  by the stair's shift (m; C: climbed, else the highest step reached): "
+                      + " ".join(f"{run['stair_shift']:+.2f}:"
+                                 + ("C" if run["climbed"] else str(run["steps_climbed"]))
+                                 for run in r["runs"]))
             reached = Counter(run["steps_climbed"] for run in r["runs"])
             print("  highest step a foot landed on (0: the approach; the step count: the landing): "
                   + ", ".join(f"{k}: {reached[k]} runs" for k in sorted(reached)))
@@ -656,6 +664,10 @@ def main(argv=None) -> int:
     p2.add_argument("--duration", type=pos)
     p2.add_argument("--rise", type=pos, help="stairs scenarios: walk them on their stair with "
                     "this rise (m; override ground.stairs.rise), for a gait's margin in the rise")
+    p2.add_argument("--stair-shift", type=_number(float, 0.0, 1.0), default=0.0,
+                    help="stairs scenarios: move start j's stair (and finish line) by the j-th of "
+                    "n shifts evenly spaced over +-this (m; default 0): where the stair begins "
+                    "against the walker's phase (docs/stairs.md)")
     p2.add_argument("--memory-limit", **mem)
     p2.add_argument("--out", help="JSON file")
     p2.add_argument("--threads", **threads)

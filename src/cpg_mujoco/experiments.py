@@ -8,6 +8,7 @@ import numpy as np
 from . import stairs
 from .analysis import stability_activity
 from .environment import single_step
+from .objective import stair_shift_overrides, stair_shifts
 from .scenario import Scenario
 from .simulation import Simulation
 
@@ -43,7 +44,7 @@ def _walk(sim: Simulation, i: int) -> dict:
 
 
 def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: float | None = None,
-                     first_seed: int = 0) -> dict:
+                     first_seed: int = 0, stair_shift: float = 0.0) -> dict:
     """Run n starts with independent normal perturbations (std sigma rad) of the initial pelvis
     pitch and joint angles, as one batch; count how many walk the whole duration (or reach the
     scenario's finish line, simulation.finish_x, before its end: finish_time). On stairs also
@@ -56,10 +57,18 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
     and how each part of the walk went (stairs.parts: the time in flight and the COG speed on
     the approach, the climb and the landing, medians over the runs with that part), and the
     margin of stability at heel strike there (stairs.margin_of_stability: the median of the
-    runs' medians and of their smallest, for the runs that climbed and those that did not)."""
+    runs' medians and of their smallest, for the runs that climbed and those that did not).
+
+    With stair_shift > 0 (m; stairs scenarios) start j's stair is moved along x by the j-th of n
+    shifts evenly spaced over [-stair_shift, stair_shift] (objective.stair_shifts), its finish
+    line with it: where the stair begins against the walker's phase on arrival, the property the
+    environment adaptation's approach exists for (docs/stairs.md, "Where the stair begins")."""
     sc = sc.with_overrides({"simulation.initial_perturbation": sigma})
     seeds = list(range(first_seed, first_seed + n))
-    sim = Simulation([sc] * n, seeds=seeds)
+    shifts = stair_shifts(stair_shift, n) if stair_shift else [0.0] * n
+    starts = ([sc.with_overrides(stair_shift_overrides(sc, d, "stair_shift")) for d in shifts]
+              if stair_shift else [sc] * n)
+    sim = Simulation(starts, seeds=seeds)
     sim.run(duration)
     duration = sc["simulation.duration"] if duration is None else duration
     runs = []
@@ -70,7 +79,8 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                "cause": row["cause"], "distance": row["distance"],
                "finish_time": row["finish_time"]}
         if sc["ground.terrain"] == "stairs":
-            st = stairs.metrics(tr, sim.bodies[i], sc) if len(tr["time"]) else None
+            run["stair_shift"] = shifts[i]
+            st = stairs.metrics(tr, sim.bodies[i], starts[i]) if len(tr["time"]) else None
             on_top = bool(st and st["reached_landing"] and st["landing_walked"]
                           >= min(st["landing_length"], LANDING_WALK) - 1e-9)
             run.update(steps_climbed=st["steps_climbed"] if st else 0,
@@ -80,7 +90,7 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
                        off_surface=st["off_surface"] if st else 0,
                        stances=st["stances"] if st else None,
                        walked_landing=on_top, climbed=on_top and st["bad_before_end"] == 0,
-                       climb_stability=climb_activity(tr, sc),
+                       climb_stability=climb_activity(tr, starts[i]),
                        trunk_lean=st["trunk_lean"] if st else None,
                        parts=st["parts"] if st else None,
                        margin_of_stability=st["margin_of_stability"] if st else None)
@@ -93,6 +103,7 @@ def perturbed_starts(sc: Scenario, n: int = 20, sigma: float = 0.02, duration: f
            "median_distance": float(np.median([r["distance"] for r in runs])), "runs": runs}
     if sc["ground.terrain"] == "stairs":
         res["rise"] = sc["ground.stairs.rise"]
+        res["stair_shift"] = stair_shift
         res["walked_landing"] = sum(r["walked_landing"] for r in runs)
         res["climbed"] = sum(r["climbed"] for r in runs)
         res["fraction_climbed"] = res["climbed"] / n

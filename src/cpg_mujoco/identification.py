@@ -49,6 +49,7 @@ from . import scenario as scenario_mod
 from ._proc import worker_init
 from .environment import single_step
 from .objective import (Objective, score, set_speed_overrides, start_sigmas, stair_rise_overrides,
+                        stair_shift_overrides, stair_shifts,
                         step_rises, walk_terms)
 from .rhythm import scenario_behaviour
 
@@ -274,7 +275,11 @@ def evaluate_chunk(scenarios: list, objective: Objective) -> list[tuple[float, d
             sigmas = start_sigmas(objective, k)
             perturbed = {sigma: sc.with_overrides({"simulation.initial_perturbation": sigma})
                          for sigma in set(sigmas)}
-            runs += [perturbed[sigma] for sigma in sigmas]
+            starts = [perturbed[sigma] for sigma in sigmas]
+            if objective.stair_shift:  # each start on the stair moved by its own shift
+                starts = [r.with_overrides(stair_shift_overrides(r, d)) for r, d in
+                          zip(starts, stair_shifts(objective.stair_shift, k))]
+            runs += starts
         else:
             runs.append(sc)
         seeds += (list(range(objective.start_seed, objective.start_seed + k)) if k > 1

@@ -164,6 +164,7 @@ class Objective:
     inclines: tuple = ()  # deg
     set_speeds: tuple = ()  # m/s
     stair_rises: tuple = ()  # m
+    stair_shift: float = 0.0  # m: the starts' stairs moved over [-stair_shift, stair_shift]
     stance: float = 0.0
     target_stance: float = 0.6
     scorecard: float = 0.0
@@ -239,6 +240,12 @@ class Objective:
                              "allowed: 0 (off) or [1e-5, 0.01] s")
         if not 0.5 <= obj.step_x <= 100.0:
             raise ValueError(f"objective.step_x: {obj.step_x!r} is out of range; allowed: [0.5, 100] m")
+        if obj.stair_shift > 1.0:
+            raise ValueError(f"objective.stair_shift: {obj.stair_shift!r} is out of range; "
+                             "allowed: 0 (off) or (0, 1] m")
+        if obj.stair_shift and obj.starts < 2:
+            raise ValueError(f"objective.stair_shift: {obj.stair_shift!r} needs starts >= 2 "
+                             f"(starts is {obj.starts}); allowed: 0 with a single start")
         if obj.effort_reference <= 0:
             raise ValueError("objective.effort_reference: must be > 0")
         if obj.work_reference <= 0:
@@ -274,6 +281,28 @@ def stair_rise_overrides(sc, rise: float) -> dict:
         raise ValueError("objective.stair_rises: the scenario's ground.terrain is "
                          f"{sc['ground.terrain']!r}; allowed only on \"stairs\"")
     return {"ground.stairs.rise": float(rise)}
+
+
+def stair_shifts(span: float, k: int) -> list:
+    """The stair's shift (m) for each of k starts: evenly spaced over [-span, span] (one start:
+    0), the stair's position relative to the walker's phase swept over that range."""
+    if k == 1:
+        return [0.0]
+    return [float(v) for v in np.linspace(-span, span, k)]
+
+
+def stair_shift_overrides(sc, shift: float, key: str = "objective.stair_shift") -> dict:
+    """Scenario overrides that move the stair scenario `sc`'s stair by `shift` m along x (its
+    first riser, ground.stairs.start_x), and its finish line with it (simulation.finish_x, where
+    it has one), so that the walk is judged over the same stair and landing."""
+    if sc["ground.terrain"] != "stairs":
+        raise ValueError(f"{key}: the scenario's ground.terrain is {sc['ground.terrain']!r}; "
+                         "allowed only on \"stairs\"")
+    out = {"ground.stairs.start_x": sc["ground.stairs.start_x"] + float(shift)}
+    line = sc.data["simulation"].get("finish_x")
+    if line is not None:
+        out["simulation.finish_x"] = float(line) + float(shift)
+    return out
 
 
 def start_sigmas(obj: Objective, k: int | None = None) -> list:
