@@ -381,6 +381,29 @@ def test_perturbed_starts_on_stairs_count_the_climbs():
     assert "climbed" not in flat and "climbed" not in flat["runs"][0]
 
 
+def test_starts_move_the_stair_over_a_grid_of_shifts(tmp_path, capsys):
+    """`cpg-walk starts --stair-shift a`: start j walks the stair moved by the j-th of n shifts
+    evenly spaced over [-a, a] (the JSON and the printout say each start's shift); the metrics
+    of each are taken on its own stair."""
+    import json
+
+    from cpg_mujoco.cli import main
+    from cpg_mujoco.experiments import perturbed_starts
+
+    out = tmp_path / "s.json"
+    assert main(["starts", str(STAIRS), "--stair-shift", "0.2", "--n", "3", "--sigma", "0",
+                 "--duration", "0.2", "--threads", "1", "--out", str(out)]) == 0
+    r, = json.loads(out.read_text())
+    assert r["stair_shift"] == 0.2
+    assert [run["stair_shift"] for run in r["runs"]] == pytest.approx([-0.2, 0.0, 0.2])
+    assert "by the stair's shift (m; C: climbed" in capsys.readouterr().out
+    sc = scenario.load(STAIRS)
+    near = perturbed_starts(sc.with_overrides({"ground.stairs.start_x": 2.8}), n=1, sigma=0.0,
+                            duration=0.2)
+    assert near["runs"][0]["distance"] == r["runs"][0]["distance"]  # the same walk
+    assert near["runs"][0]["stair_shift"] == 0.0
+
+
 def test_starts_walk_a_stair_scenario_on_another_rise(tmp_path):
     """`cpg-walk starts --rise`: the same scenario on its stair with that rise (the JSON says
     which); `--first-seed` starts another set of seeds."""
@@ -619,6 +642,41 @@ def test_approach_regulation_commands_a_speed_from_the_predicted_footfall_on_tre
     Ss.adapt_dv[0] = 0.03
     brake(0, Ps, Ss, Xs)
     assert Xs.brake[0] == 0.0
+
+
+def test_the_approach_steps_are_planned_to_the_spot_and_drive_the_swing_hip_flexor():
+    """approach_plan_lead: a swing from the approach whose stance foot is within the lead of the
+    last step's spot is planned at its share of the way left, in whole steps of the rhythm's own
+    step length; its excess over that length drives the swing hip flexor over the pulse
+    (approach_step_gain), and its step does not become the rhythm's own."""
+    def lifted(**kw):
+        P, S, X = _block(approach_spot=0.15, pulse=0.01, **kw)
+        X.heel_x[:] = [1.5, 1.0]
+        X.toe_x[:] = X.heel_x + 0.25
+        _step(P, S, X)  # both down: the rhythm's step, 0.5 m
+        X.on[1] = 0  # the left lifts off, 1.75 m before the riser: no riser in view
+        _step(P, S, X)
+        return P, S, X
+
+    P, S, X = lifted(approach_plan_lead=1.5, approach_step_gain=20.0)
+    # the spot's midpoint 3.0 - 0.15 - 0.125 = 2.725 is 1.1 m from the right foot's 1.625: two
+    # steps of 0.55 m, 0.05 m longer than the rhythm's
+    assert S.adapt_free[0] == pytest.approx(0.5)
+    assert S.adapt_leg[0, 1, 9] == pytest.approx(0.05)
+    assert X.feedback[4] == pytest.approx(20.0 * 0.05)
+    assert X.feedback[[2, 3, 5, 6, 7, 8, 9]].tolist() == [0.0] * 7
+    for _ in range(20):  # past the pulse: nothing
+        _step(P, S, X)
+    assert not X.feedback.any()
+    X.heel_x[1], X.toe_x[1] = 2.15, 2.4  # set down with its midpoint at 2.275
+    X.on[1] = 1
+    _step(P, S, X)
+    assert S.adapt_step[0] == pytest.approx(0.65)  # the step made, not the rhythm's own
+    assert S.adapt_free[0] == pytest.approx(0.5)
+    for kw in (dict(approach_plan_lead=1.0, approach_step_gain=20.0),  # beyond its lead
+               dict(approach_step_gain=20.0)):  # no lead: off
+        P, S, X = lifted(**kw)
+        assert S.adapt_leg[0, 1, 9] == 0.0 and not X.feedback.any()
 
 
 def test_approach_slowdown_lowers_the_set_speed_over_the_approach_lead():

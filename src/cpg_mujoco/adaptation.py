@@ -89,6 +89,14 @@ J. Neurol. Phys. Ther. 27:59-71, 2003; every gain 0 by default):
   foot_zone of that spot, at most approach_force_max; the neurons' drive does not see it. A
   contact shorter than `scuff_time` with the toe before the first riser does not start a new
   swing (its lift-off continues the swing, with its time, pulse and target).
+- the approach's step regulation: a swing from the approach whose stance foot (midpoint m) is
+  within `approach_plan_lead` of the last step's spot s (approach_spot, above) is planned to land
+  at m + (s - m) / n, n = max(1, round((s - m) / l)) whole steps of the rhythm's own step length l
+  (the latest step no plan changed); over the pulse
+      hip flexor += approach_step_gain * ((s - m) / n - l)
+  (Taga 1998's discrete movement on the approach, the step set from the distance left as in de
+  Rugy et al. 2002; the stability controller only brakes, so the speed command above hardly moves
+  the footfalls).
 - the approach speed: over its lead (the COG within `approach_slowdown_lead` before the first
   riser; absent: `approach_lead`) the speed command is dv - `approach_slowdown` (0: no effect),
   at every step, the set speed lowered toward the climb's before the first riser.
@@ -221,6 +229,16 @@ SCHEMA = {
         # stance hip's share of its torque (foot_hip_balance) then throws the body forward
         # (docs/stairs.md, "The spot out of reach"). Absent or 0: pushes all through the swing
         "approach_spot_height": _f(0.0, 0.3, "m", default=0.0, optional=True),
+        # the approach's steps regulated (Taga 1998's discrete movement on the approach; de Rugy
+        # et al. 2002: each step's length set from the distance left): a swing from the
+        # approach whose stance foot is within approach_plan_lead of the last step's spot (the
+        # foot's midpoint approach_spot, above, plus half a foot before the first riser) is
+        # planned to land at its share of the way there, the distance left in whole steps of
+        # about the rhythm's own step length (the latest step no plan changed); over the
+        # pulse its hip flexor gets approach_step_gain times the planned step's excess over
+        # that length (a longer step: more flexion; a shorter: less). Absent or 0: no plan
+        "approach_plan_lead": _f(0.0, 10.0, "m", default=0.0, optional=True),
+        "approach_step_gain": _f(-1e3, 1e3, "per m", default=0.0, optional=True),
         # the stair speed: on the stairs (the COG past the first riser) the set speed the
         # stability controller regulates is lowered by stair_slowdown times the stair mode's
         # level (a climb's horizontal speed is the tread times the step rate, slower than the
@@ -408,6 +426,8 @@ class PARAMS(NamedTuple):
     approach_spot: np.ndarray  # m, the last approach toe's gap to the first riser (-1: none)
     approach_force_max: np.ndarray  # N, the hold's force at most
     approach_spot_height: np.ndarray  # m, the hold released below this foot height (0: never)
+    approach_plan_lead: np.ndarray  # m, the approach's steps planned this far off (0: never)
+    approach_step_gain: np.ndarray  # per m, the planned step's drive of the hip flexor
     stair_slowdown: np.ndarray  # m/s
     landing_speed: np.ndarray  # m/s
     landing_speed_ramp: np.ndarray  # m, its ramp out on the landing (0: none)
@@ -456,17 +476,19 @@ class PARAMS(NamedTuple):
     # thigh's, the ankle in the shank's (the model's body positions; both legs alike)
 
 
-STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_mode", "adapt_dv", "adapt_cmd",
+STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_free", "adapt_mode", "adapt_dv", "adapt_cmd",
          "adapt_top", "adapt_hold")
-# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 9) per leg: was on
+# adapt_drive: (14) the drive added to the neurons this step; adapt_leg: (2, 10) per leg: was on
 # the ground (0/1), time since lift-off or touch-down (s), stairs in view this swing (0; 1: a
 # riser ahead; 2: one of the landing's first swings), step error of this swing (m), its target
 # (x of the foot midpoint, m; inf: none), time since its toe was last caught at a nosing (s;
 # inf: never), the swing foot over its target tread (0/1, `place`), the time the last swing had
 # lasted at its touch-down (s; a scuff's swing goes on from it), the approach spot `place` holds
-# this swing at (x of the foot midpoint, m; inf: none; the neurons' drive does not see it);
+# this swing at (x of the foot midpoint, m; inf: none; the neurons' drive does not see it),
+# this swing's planned excess over the rhythm's step (m; 0: not planned, approach_plan_lead);
 # adapt_step: the latest
-# measured step length (m, 0 before the first); adapt_mode:
+# measured step length (m, 0 before the first); adapt_free: the latest step length of a swing
+# no approach plan changed (m, 0 before the first); adapt_mode:
 # the stair mode's level (0..1); adapt_dv: the speed command (m/s) of the approach regulation
 # or, on the stairs, the stair speed, read by the stability controller; adapt_cmd: the approach
 # regulation's command alone (m/s, held from touch-down to touch-down); adapt_top: (3) the
@@ -490,7 +512,8 @@ def pack(sc, body) -> PARAMS:
                   a["approach_lead"], a["approach_bias"],
                   -1.0 if a["approach_spot"] is None else a["approach_spot"],
                   a["foot_force_max"] if a["approach_force_max"] is None
-                  else a["approach_force_max"], a["approach_spot_height"],
+                  else a["approach_force_max"], a["approach_spot_height"], a["approach_plan_lead"],
+                  a["approach_step_gain"],
                   a["stair_slowdown"], a["landing_speed"], a["landing_speed_ramp"],
                   a["landing_tau_hold"],
                   a["approach_slowdown"],
@@ -540,12 +563,12 @@ def mode_drive(a: dict) -> np.ndarray:
 
 
 def initial(sc) -> dict:
-    leg = np.zeros((2, 9))
+    leg = np.zeros((2, 10))
     leg[:, 4] = math.inf  # no target before the first lift-off
     leg[:, 5] = math.inf  # no trip yet
     leg[:, 8] = math.inf  # no approach spot held
     return dict(adapt_drive=np.zeros(14), adapt_leg=leg,
-                adapt_step=np.float64(0.0), adapt_mode=np.float64(0.0),
+                adapt_step=np.float64(0.0), adapt_free=np.float64(0.0), adapt_mode=np.float64(0.0),
                 adapt_dv=np.float64(0.0), adapt_cmd=np.float64(0.0),
                 adapt_top=np.array([0.0, -1.0, 0.0]), adapt_hold=np.float64(0.0))
 
@@ -695,6 +718,8 @@ def drive(i, P, S, X, dt):
             step = mid - mid_other
             if step > STEP_MIN:  # a step, not a foot set down again where it was
                 S.adapt_step[i] = step
+                if g[9] == 0.0:  # the rhythm's own step (no plan changed it)
+                    S.adapt_free[i] = step
                 top = S.adapt_top[i]
                 if X.heel_x[leg] > top_riser and top[1] != leg:  # a step onto the landing
                     top[0] += 1.0  # (the legs alternate: a foot set down twice is one step)
@@ -722,6 +747,7 @@ def drive(i, P, S, X, dt):
             g[4] = math.inf
             g[6] = 0.0
             g[8] = math.inf
+            g[9] = 0.0
             if S.adapt_step[i] > 0.0:
                 nominal = mid_other + S.adapt_step[i]
                 foot = X.toe_x[leg] - X.heel_x[leg]
@@ -735,12 +761,24 @@ def drive(i, P, S, X, dt):
                     spot = P.start_x[i] - P.approach_spot[i] - 0.5 * foot
                     if nominal > spot - 0.5 * S.adapt_step[i]:
                         g[8] = spot  # the approach's last step: `place` holds it on its spot
+                    left = spot - mid_other  # the way left to the spot
+                    if (P.approach_plan_lead[i] > 0.0 and left < P.approach_plan_lead[i]
+                            and S.adapt_free[i] > 0.0):
+                        n = max(1.0, math.floor(left / S.adapt_free[i] + 0.5))
+                        g[9] = left / n - S.adapt_free[i]  # the planned step's excess
+                        if g[9] == 0.0:
+                            g[9] = 1e-12  # (planned all the same)
                 g[3] = target - nominal
                 if target != nominal:  # aimed at a tread
                     g[4] = target
         else:
             g[1] += dt
         g[0] = 1.0 if on else 0.0
+        if not on and g[9] != 0.0 and g[1] < P.pulse[i]:  # a planned approach step
+            w = 1.0
+            if P.pulse_bell[i] > 0.0:
+                w = math.sin(math.pi * g[1] / P.pulse[i]) ** 2
+            d[HIP_FLEX[leg]] += w * P.approach_step_gain[i] * g[9]
         if not on and g[2] != 0.0 and g[1] < P.pulse[i]:
             w = 1.0
             if P.pulse_bell[i] > 0.0:
