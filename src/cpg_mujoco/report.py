@@ -142,13 +142,22 @@ def _stair_text(g: dict) -> str:
 
 def _stair_checks(r: dict) -> list[tuple[str, str, bool]]:
     """The stair pair's perturbed starts (climb all steps and walk the landing with no bad
-    landing: >= 90% with the controller, <= 10% without) and the building stair with it."""
+    landing: >= 90% with the controller, <= 10% without), the same over the stair's positions
+    (the stair moved over a stride), and the building stair with it."""
     rows = []
     for s in r.get("stair_starts") or []:
         target, ok = _target(s["stability_enabled"], s["fraction_climbed"])
         rows.append((f"{s['scenario']}: perturbed starts at {s['sigma_rad']:g} rad climb and walk "
                      f"the landing with no bad landing {target}",
                      f"{s['climbed']}/{s['n']}, {s['bad_landings']} bad landings", ok))
+    for s in r.get("stair_positions") or []:
+        target, ok = _target(s["stability_enabled"], s["fraction_climbed"])
+        rows.append((f"{s['scenario']}: with its stair moved over +-{s['stair_shift']:g} m "
+                     f"({s['n']} positions evenly spaced, unperturbed starts) climbs and walks "
+                     f"the landing with no bad landing {target}",
+                     f"{s['climbed']}/{s['n']}" + (
+                         " (at " + ", ".join(f"{d:+.2f}" for d in s["climbed_shifts"]) + " m)"
+                         if s["climbed_shifts"] else ""), ok))
     b, g = r.get("building_stairs"), r.get("building_stair")
     if b is not None and g is not None:
         got = _walk_text(b) + f"; {(b.get('stairs') or {}).get('steps_climbed', 0)} steps climbed"

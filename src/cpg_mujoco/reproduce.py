@@ -14,6 +14,8 @@ resumes where it stopped; `--quick` runs a shorter version of every stage):
     stairs_with, stairs_without  the stair pair (the paper's Fig. 6 and 5, on STAIR_PAIR's
                               stair) and its figure
     stair_starts              perturbed-start statistics of the stair pair
+    stair_positions           the stair pair with the stair moved over a stride (unperturbed
+                              starts): where the stair begins against the walker's phase
     building_stairs           the 17 x 28 cm building stair with the controller (a check)
     report                    report.md and a self-contained report.html: first the table of
                               the paper's claims beside what was measured, pass or fail
@@ -36,10 +38,12 @@ from .report import claims, write_report
 
 FULL = {"flat_duration": 60.0, "starts": 20, "sigmas": (0.01, 0.02, 0.05), "floquet_starts": 20,
         "taga_duration": 30.0, "compare_states": 1000, "stairs_duration": 30.0,
-        "stair_starts": 20, "stair_sigmas": (0.01, 0.02), "taga1991_duration": 30.0}
+        "stair_starts": 20, "stair_sigmas": (0.01, 0.02), "stair_positions": 17,
+        "stair_shift": 0.4, "taga1991_duration": 30.0}
 QUICK = {"flat_duration": 20.0, "starts": 5, "sigmas": (0.01, 0.02), "floquet_starts": 6,
          "taga_duration": 10.0, "compare_states": 100, "stairs_duration": 10.0,
-         "stair_starts": 5, "stair_sigmas": (0.01, 0.02), "taga1991_duration": 10.0}
+         "stair_starts": 5, "stair_sigmas": (0.01, 0.02), "stair_positions": 5,
+         "stair_shift": 0.4, "taga1991_duration": 10.0}
 
 # The stair pair of Fig. 5 and 6. The paper gives no stair dimensions. The building stair of
 # scenarios/stairs.toml (17 x 28 cm) is not climbed yet (docs/stairs.md), so the pair is the best
@@ -90,14 +94,17 @@ def _bundle(out: Path, name: str, sc, duration: float, log) -> dict:
 def _starts_task(args):
     from .experiments import perturbed_starts
 
-    sc, n, sigma, duration = args
-    r = perturbed_starts(sc, n=n, sigma=sigma, duration=duration)
-    r.pop("runs")
+    sc, n, sigma, duration, shift = args
+    r = perturbed_starts(sc, n=n, sigma=sigma, duration=duration, stair_shift=shift)
+    runs = r.pop("runs")
+    if shift:
+        r["climbed_shifts"] = [run["stair_shift"] for run in runs if run["climbed"]]
     return r
 
 
-def _starts(pair, n: int, sigmas, duration: float, workers: int) -> list[dict]:
-    tasks = [(sc, n, s, duration) for s in sigmas for sc in pair]
+def _starts(pair, n: int, sigmas, duration: float, workers: int,
+            stair_shift: float = 0.0) -> list[dict]:
+    tasks = [(sc, n, s, duration, stair_shift) for s in sigmas for sc in pair]
     if workers <= 1:
         return [_starts_task(t) for t in tasks]
     with ProcessPoolExecutor(min(workers, len(tasks)), initializer=worker_init,
@@ -165,7 +172,7 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     t0 = time.perf_counter()
     flat = _scenario("flat_walk")
     pair = [flat, _scenario("flat_walk_no_stability")]
-    n = 11
+    n = 12
     step = iter(range(1, n + 1))
     say = lambda msg: log(f"[{next(step)}/{n}] {msg}")  # noqa: E731
     r = {}
@@ -197,6 +204,12 @@ def reproduce(out: str | Path, quick: bool = False, workers: int = 0, config: di
     r["stair_starts"] = _stage_json(
         out, "stair_starts", lambda: _starts(stair_pair, cfg["stair_starts"], cfg["stair_sigmas"],
                                              cfg["stairs_duration"], workers), log)
+    say(f"the stair moved over +-{cfg['stair_shift']:g} m ({cfg['stair_positions']} positions, "
+        "unperturbed starts)")
+    r["stair_positions"] = _stage_json(
+        out, "stair_positions", lambda: _starts(stair_pair, cfg["stair_positions"], (0.0,),
+                                                cfg["stairs_duration"], workers,
+                                                stair_shift=cfg["stair_shift"]), log)
     building = _scenario(BUILDING_STAIR)
     r["building_stair"] = _stair_geometry(BUILDING_STAIR, building)
     say(f"the building stair with the stability controller ({BUILDING_STAIR})")
