@@ -60,6 +60,12 @@ must be a stair): a stair gait fitted to one rise alone climbs none 1 cm higher 
 continuation's stages, docs/stairs.md), while the paper's environment adaptation is meant to
 carry the walker over the stair it senses.
 
+With `stair_shift` = a (m; starts >= 2, a stair scenario) start j's stair, its first riser and the
+finish line with it, is moved by the j-th of `starts` shifts evenly spaced over [-a, a]
+(stair_shifts): perturbed starts meet the first riser at nearly one arrival, and the environment
+adaptation's approach exists to meet the stair wherever it begins (docs/stairs.md, "Where the
+stair begins").
+
 The model's meaning (so that a search cannot buy distance with a gait that is not walking, or
 with blocks that no longer do their job):
     - w_scorecard * P      P = sum over the gait scorecard's features (cpg_mujoco.scorecard) of
