@@ -485,7 +485,8 @@ STATE = ("adapt_drive", "adapt_leg", "adapt_step", "adapt_free", "adapt_mode", "
 # inf: never), the swing foot over its target tread (0/1, `place`), the time the last swing had
 # lasted at its touch-down (s; a scuff's swing goes on from it), the approach spot `place` holds
 # this swing at (x of the foot midpoint, m; inf: none; the neurons' drive does not see it),
-# this swing's planned excess over the rhythm's step (m; 0: not planned, approach_plan_lead);
+# this swing's planned excess over the rhythm's step (m; 0: not planned or no excess,
+# approach_plan_lead);
 # adapt_step: the latest
 # measured step length (m, 0 before the first); adapt_free: the latest step length of a swing
 # no approach plan changed (m, 0 before the first); adapt_mode:
@@ -766,27 +767,23 @@ def drive(i, P, S, X, dt):
                             and S.adapt_free[i] > 0.0):
                         n = max(1.0, math.floor(left / S.adapt_free[i] + 0.5))
                         g[9] = left / n - S.adapt_free[i]  # the planned step's excess
-                        if g[9] == 0.0:
-                            g[9] = 1e-12  # (planned all the same)
                 g[3] = target - nominal
                 if target != nominal:  # aimed at a tread
                     g[4] = target
         else:
             g[1] += dt
         g[0] = 1.0 if on else 0.0
-        if not on and g[9] != 0.0 and g[1] < P.pulse[i]:  # a planned approach step
+        if not on and (g[2] != 0.0 or g[9] != 0.0) and g[1] < P.pulse[i]:  # the pulse
             w = 1.0
             if P.pulse_bell[i] > 0.0:
                 w = math.sin(math.pi * g[1] / P.pulse[i]) ** 2
-            d[HIP_FLEX[leg]] += w * P.approach_step_gain[i] * g[9]
-        if not on and g[2] != 0.0 and g[1] < P.pulse[i]:
-            w = 1.0
-            if P.pulse_bell[i] > 0.0:
-                w = math.sin(math.pi * g[1] / P.pulse[i]) ** 2
-            lift = c if g[2] == 1.0 else P.landing_lift[i]  # a riser ahead, or the landing
-            d[HIP_FLEX[leg]] += w * (P.hip_clearance[i] * lift + P.step_gain[i] * g[3])
-            d[KNEE_FLEX[leg]] += w * P.knee_clearance[i] * lift
-            d[ANKLE_FLEX[leg]] += w * P.ankle_clearance[i] * lift
+            if g[9] != 0.0:  # a planned approach step
+                d[HIP_FLEX[leg]] += w * P.approach_step_gain[i] * g[9]
+            if g[2] != 0.0:  # a riser ahead, or one of the landing's first swings
+                lift = c if g[2] == 1.0 else P.landing_lift[i]
+                d[HIP_FLEX[leg]] += w * (P.hip_clearance[i] * lift + P.step_gain[i] * g[3])
+                d[KNEE_FLEX[leg]] += w * P.knee_clearance[i] * lift
+                d[ANKLE_FLEX[leg]] += w * P.ankle_clearance[i] * lift
         if not on:
             edge = next_riser(X.heel_x[leg], P.start_x[i], P.tread[i], P.count[i])
             if g[4] < P.start_x[i]:  # aimed before the first riser: only if its toe overshoots

@@ -144,6 +144,7 @@ from . import gait_state
 from . import scorecard as scorecard_mod
 from . import stairs as stairs_mod
 from .analysis import energy_budget, gait_metrics, paper_angles, stability_activity
+from .loop.checks import finish_x
 
 
 @dataclass(frozen=True)
@@ -305,9 +306,9 @@ def stair_shift_overrides(sc, shift: float, key: str = "objective.stair_shift") 
         raise ValueError(f"{key}: the scenario's ground.terrain is {sc['ground.terrain']!r}; "
                          "allowed only on \"stairs\"")
     out = {"ground.stairs.start_x": sc["ground.stairs.start_x"] + float(shift)}
-    line = sc.data["simulation"].get("finish_x")
-    if line is not None:
-        out["simulation.finish_x"] = float(line) + float(shift)
+    line = finish_x(sc)
+    if line != math.inf:
+        out["simulation.finish_x"] = line + float(shift)
     return out
 
 
